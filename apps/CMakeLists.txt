@@ -6,7 +6,10 @@ add_executable(artimate
   cli.cpp
   ema_commands.cpp
   example_commands.cpp
-  compile_commands.cpp)
+  compile_commands.cpp
+  audit_commands.cpp
+  mesh_commands.cpp
+  render_commands.cpp)
 target_include_directories(artimate PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/generated")
 target_link_libraries(artimate PRIVATE
   artimate::ema

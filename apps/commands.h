@@ -23,4 +23,14 @@ void register_example_commands(CLI::App& app, Context& context);
 /// `artimate compile [CONFIG]` (apps/compile_commands.cpp).
 void register_compile_commands(CLI::App& app, Context& context);
 
+/// `artimate audit BUNDLE_OR_CONFIG` (apps/audit_commands.cpp).
+void register_audit_commands(CLI::App& app, Context& context);
+
+/// `artimate mri-import` and `artimate mesh check|repair|remesh|convert|tetrahedralize|register`
+/// (apps/mesh_commands.cpp).
+void register_mesh_commands(CLI::App& app, Context& context);
+
+/// `artimate render BUNDLE` and `artimate view BUNDLE` (apps/render_commands.cpp).
+void register_render_commands(CLI::App& app, Context& context);
+
 } // namespace artimate::cli

@@ -6,11 +6,16 @@
 #include <CLI/CLI.hpp>
 
 #include <iostream>
+#include <limits>
 #include <memory>
 
 namespace artimate::cli {
 
 namespace {
+
+// Sentinels for "flag not given" (every real value, even a bad one, goes to the library).
+constexpr int kNotGiven = std::numeric_limits<int>::min();
+constexpr double kNotGivenHz = std::numeric_limits<double>::lowest();
 
 struct CompileCommand {
   std::string config;
@@ -22,12 +27,59 @@ struct CompileCommand {
   std::string name;
   bool force = false;
   bool json = false;
+  bool vtk = false;
+  int vtk_every = kNotGiven;
+  std::string vtk_frames;     // comma-separated output frames; "" = not given
+  std::string skinning;       // "" = not given
+  double smooth_targets = kNotGivenHz;
+  bool fit_layout = false;
 };
+
+/// Output flags that apply to the embedded default as well as to a CONFIG.
+void apply_output_flags(const CompileCommand& o, pipeline::Config& c) {
+  if (o.vtk || o.vtk_every != kNotGiven || !o.vtk_frames.empty()) {
+    c.vtk = true;
+  }
+  if (o.vtk_every != kNotGiven) {
+    c.vtk_every = o.vtk_every;
+  }
+  if (!o.vtk_frames.empty()) {
+    c.vtk_frames.clear();
+    for (const auto& item : split_list(o.vtk_frames, "--vtk-frames")) {
+      std::size_t used = 0;
+      long long f = -1;
+      try {
+        f = std::stoll(item, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used != item.size() || f < 0) {
+        throw UsageError("--vtk-frames: '" + item + "' is not a frame number (0, 1, 2, ...)");
+      }
+      c.vtk_frames.push_back(f);
+    }
+  }
+  if (!o.skinning.empty()) {
+    c.skinning = o.skinning;
+  }
+  if (o.smooth_targets != kNotGivenHz) {
+    c.target_smooth_hz = o.smooth_targets;
+  }
+  if (o.fit_layout) {
+    c.fit_layout = true;
+  }
+}
 
 int run_compile(const CompileCommand& o, const Context& context) {
   namespace fs = std::filesystem;
   pipeline::CompileOptions options;
   options.replace = o.force;
+  if (o.vtk || o.vtk_every != kNotGiven || !o.vtk_frames.empty() || !o.skinning.empty() ||
+      o.smooth_targets != kNotGivenHz || o.fit_layout) {
+    pipeline::Config probe;
+    apply_output_flags(o, probe); // usage errors before any work
+    options.adjust_default = [&o](pipeline::Config& c) { apply_output_flags(o, c); };
+  }
   ProgressBar bar(context.globals);
   pipeline::CompileResult r;
   const bool overrides = !o.ema.empty() || !o.models.empty() || !o.armature.empty() ||
@@ -74,6 +126,7 @@ int run_compile(const CompileCommand& o, const Context& context) {
     if (!o.out.empty()) {
       c.out_dir = o.out;
     }
+    apply_output_flags(o, c);
     r = pipeline::compile(c, options, bar.callback());
   }
   bar.finish();
@@ -106,6 +159,22 @@ void register_compile_commands(CLI::App& app, Context& context) {
   cmd->add_option("--out", o->out, "Output folder; the bundle goes to OUT/<name>/ (default out)");
   cmd->add_flag("--force", o->force, "Replace an existing bundle");
   cmd->add_flag("--json", o->json, "Print the report as JSON instead of the summary");
+  cmd->add_flag("--vtk", o->vtk,
+                "Also write vtk/: a .vtp per output frame of every part (mm) and model.pvd "
+                "(overrides [output].vtk)");
+  cmd->add_option("--vtk-every", o->vtk_every,
+                  "vtk/: every N-th output frame only (implies --vtk; [output].vtk_every)");
+  cmd->add_option("--vtk-frames", o->vtk_frames,
+                  "vtk/: these output frames only, e.g. 0,100,250 (implies --vtk; "
+                  "[output].vtk_frames)");
+  cmd->add_option("--skinning", o->skinning,
+                  "lbs or dqs for the virtual coils, tongue volume and VTK; exports are always "
+                  "lbs ([output].skinning)");
+  cmd->add_option("--smooth-targets", o->smooth_targets,
+                  "Zero-phase low-pass of the IK targets, cutoff in Hz; 0 = off "
+                  "([ik].target_smooth_hz)");
+  cmd->add_flag("--fit-layout", o->fit_layout,
+                "Fit the coils' reference layout to the seeds rigidly first ([ema].fit_layout)");
   cmd->callback([o, &context] {
     context.set_action([o, &context] { return run_compile(*o, context); });
   });

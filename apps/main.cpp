@@ -19,6 +19,9 @@ constexpr Registration kRegistrations[] = {
     artimate::cli::register_ema_commands,
     artimate::cli::register_example_commands,
     artimate::cli::register_compile_commands,
+    artimate::cli::register_audit_commands,
+    artimate::cli::register_mesh_commands,
+    artimate::cli::register_render_commands,
 };
 
 int run(int argc, char** argv) {

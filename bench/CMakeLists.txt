@@ -4,3 +4,24 @@ find_package(benchmark REQUIRED)
 add_executable(ema_bench ema_bench.cpp)
 target_link_libraries(ema_bench PRIVATE artimate::ema benchmark::benchmark)
 artimate_warnings(ema_bench)
+
+# Rig: IK + LBS per frame and bone heat on a 20k-vertex tongue (bench/run_rig_bench.sh runs it
+# beside Blender); the simulated 60 s session for bench/run_compile_bench.sh.
+add_executable(rig_bench rig_bench.cpp)
+target_link_libraries(rig_bench PRIVATE artimate::ik artimate::rig artimate::model artimate::ema
+  benchmark::benchmark nlohmann_json::nlohmann_json)
+artimate_warnings(rig_bench)
+add_executable(make_compile_session make_compile_session.cpp)
+target_link_libraries(make_compile_session PRIVATE artimate::pipeline)
+artimate_warnings(make_compile_session)
+
+# mri-import on a synthetic 256³ label volume, per-stage times as counters (docs/mri-import.md).
+add_executable(mri_bench mri_bench.cpp)
+target_link_libraries(mri_bench PRIVATE artimate::pipeline benchmark::benchmark)
+artimate_warnings(mri_bench)
+
+# Volume audit of a 60 s, 200 Hz animation on a ~50,000-tet tongue, TetGen separately, and the
+# single-threaded surface-volume baseline (bench/run_audit_bench.sh adds peak memory).
+add_executable(audit_bench audit_bench.cpp)
+target_link_libraries(audit_bench PRIVATE artimate::compare artimate::model benchmark::benchmark)
+artimate_warnings(audit_bench)

@@ -17,23 +17,7 @@ bool is_ascii_alnum(char c) {
   return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9');
 }
 
-char ascii_lower(char c) { return (c >= 'A' && c <= 'Z') ? char(c - 'A' + 'a') : c; }
-
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) {
-    c = ascii_lower(c);
-  }
-  return out;
-}
-
-// Spreadsheet exports often start with a UTF-8 byte-order mark; it is not part of the text.
-std::string_view strip_bom(std::string_view bytes) {
-  if (bytes.size() >= 3 && bytes.substr(0, 3) == "\xEF\xBB\xBF") {
-    bytes.remove_prefix(3);
-  }
-  return bytes;
-}
+std::string lower(std::string_view s) { return ascii_lower(s); }
 
 void check_utf8(std::string_view bytes, const std::filesystem::path& file) {
   if (const auto bad = find_invalid_utf8(bytes)) {
@@ -149,7 +133,7 @@ ChannelMap parse_names_file(std::string_view bytes, const std::filesystem::path&
     throw InputError("parse_names_file: first_index must be 0 or positive, got " +
                      std::to_string(options.first_index));
   }
-  bytes = strip_bom(bytes);
+  bytes = strip_utf8_bom(bytes); // spreadsheet exports often start with a BOM
   check_utf8(bytes, file);
   ChannelMap map;
   map.source = file;
@@ -212,7 +196,7 @@ ChannelMap read_names_file(const std::filesystem::path& file, const NamesFileOpt
 }
 
 ChannelMap parse_sensor_map_csv(std::string_view bytes, const std::filesystem::path& file) {
-  bytes = strip_bom(bytes);
+  bytes = strip_utf8_bom(bytes); // spreadsheet exports often start with a BOM
   check_utf8(bytes, file);
   const auto lines = split_lines(bytes);
   std::size_t i = 0;

@@ -80,3 +80,54 @@ foreach(name ag500 ag501 est ndi table detect lab textgrid)
   set_tests_properties(fuzz_${name} PROPERTIES LABELS fuzz FIXTURES_REQUIRED fuzz_corpus
     TIMEOUT ${_timeout})
 endforeach()
+
+# The glTF reader (rig/gltf_read.cpp): that one source is compiled instrumented into the
+# fuzzer, which takes the rest of the rig library uninstrumented (its gltf_read.o is then
+# not pulled from the archive). Seed: a small model written by rig::gltf_binary().
+add_executable(make_gltf_seed make_gltf_seed.cpp)
+target_link_libraries(make_gltf_seed PRIVATE artimate::rig)
+artimate_warnings(make_gltf_seed)
+add_test(NAME fuzz_gltf_seed COMMAND make_gltf_seed "${_corpus}")
+set_tests_properties(fuzz_gltf_seed PROPERTIES LABELS fuzz FIXTURES_SETUP fuzz_gltf_corpus)
+add_executable(fuzz_gltf_read gltf_read_fuzz.cpp ${PROJECT_SOURCE_DIR}/rig/gltf_read.cpp)
+target_link_libraries(fuzz_gltf_read PRIVATE artimate::rig nlohmann_json::nlohmann_json)
+target_compile_options(fuzz_gltf_read PRIVATE ${_fuzz_compile})
+target_link_options(fuzz_gltf_read PRIVATE ${_fuzz_link})
+artimate_warnings(fuzz_gltf_read)
+add_dependencies(artimate_fuzzers fuzz_gltf_read make_gltf_seed)
+add_test(NAME fuzz_gltf_read
+  COMMAND ${CMAKE_COMMAND}
+    -DFUZZER=$<TARGET_FILE:fuzz_gltf_read>
+    -DWORK=${_work}/gltf_read
+    -DSEEDS=${_corpus}/gltf_read
+    -DARTIFACTS=${_artifacts}/gltf_read-
+    -DSECONDS=${ARTIMATE_FUZZ_TIME}
+    -P "${CMAKE_CURRENT_SOURCE_DIR}/run_fuzzer.cmake")
+math(EXPR _timeout "${ARTIMATE_FUZZ_TIME} + 120")
+set_tests_properties(fuzz_gltf_read PROPERTIES LABELS fuzz FIXTURES_REQUIRED fuzz_gltf_corpus
+  TIMEOUT ${_timeout})
+
+# Landmark-pair CSV (mesh/landmarks.cpp only: it needs core and Eigen, not VTK or CGAL).
+add_library(artimate_fuzz_landmarks STATIC "${PROJECT_SOURCE_DIR}/mesh/landmarks.cpp")
+target_include_directories(artimate_fuzz_landmarks PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_options(artimate_fuzz_landmarks PRIVATE ${_fuzz_compile})
+target_link_libraries(artimate_fuzz_landmarks PUBLIC artimate_fuzz_core)
+add_executable(fuzz_landmarks fuzz_landmarks.cpp)
+target_link_libraries(fuzz_landmarks PRIVATE artimate_fuzz_landmarks)
+target_compile_options(fuzz_landmarks PRIVATE ${_fuzz_compile})
+target_link_options(fuzz_landmarks PRIVATE ${_fuzz_link})
+artimate_warnings(fuzz_landmarks)
+add_dependencies(artimate_fuzzers fuzz_landmarks)
+file(MAKE_DIRECTORY "${_corpus}/landmarks")
+file(WRITE "${_corpus}/landmarks/seed.csv"
+  "# seed\nname,source_x,source_y,source_z,target_x,target_y,target_z,weight\n"
+  "a,0,0,0,1,2,3,1\nb,10,0,0,1,12,3,1\nc,0,20,0,-19,2,3,0.5\n")
+add_test(NAME fuzz_landmarks
+  COMMAND ${CMAKE_COMMAND}
+    -DFUZZER=$<TARGET_FILE:fuzz_landmarks>
+    -DWORK=${_work}/landmarks
+    -DSEEDS=${_corpus}/landmarks
+    -DARTIFACTS=${_artifacts}/landmarks-
+    -DSECONDS=${ARTIMATE_FUZZ_TIME}
+    -P "${CMAKE_CURRENT_SOURCE_DIR}/run_fuzzer.cmake")
+set_tests_properties(fuzz_landmarks PROPERTIES LABELS fuzz TIMEOUT ${_timeout})

@@ -1,29 +1,174 @@
 #include "pipeline/bundle.h"
 
+#include "compare/shape.h"
+#include "core/error.h"
 #include "core/file_io.h"
 #include "ema/write.h"
 #include "rig/collada.h"
-#include "rig/export.h"
 #include "rig/gltf.h"
+#include "viz/vtk_series.h"
+
+#include <cstdio>
+#include <set>
 
 namespace artimate::pipeline {
 
 namespace fs = std::filesystem;
 
-std::vector<std::string> write_bundle(const BundleContent& b, const fs::path& dir, bool replace) {
-  rig::SkinnedModel model;
-  model.name = b.name;
-  model.parts = b.parts;
-  for (std::size_t i = 0; i < b.parts.size(); ++i) {
-    if (b.part_bindings[i] == "fixed") {
-      model.weights.emplace_back(std::nullopt);
-    } else {
-      model.weights.emplace_back(b.weights[i]);
+namespace {
+
+/// A part name as a file-name stem: letters, digits, '-' and '_' kept, anything else '_',
+/// so a name like "upper teeth" or "a/b" cannot escape vtk/ or need quoting.
+std::string file_stem(const std::string& name, std::size_t index) {
+  std::string s;
+  for (const char c : name) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '-' || c == '_';
+    s += ok ? c : '_';
+  }
+  return s.empty() ? "part" + std::to_string(index) : s;
+}
+
+std::string frame_file(const std::string& stem, std::int64_t frame) {
+  char digits[32];
+  std::snprintf(digits, sizeof digits, "%06lld", static_cast<long long>(frame));
+  return stem + "_" + digits + ".vtp";
+}
+
+/// The tongue's long axis (root → tip) for the groove slices: from the armature's root to
+/// the bone tail farthest from it, so a model whose front is −x (ArtiSynth's) slices the
+/// right way round too.
+Eigen::Vector3d tongue_long_axis(const rig::Armature& armature) {
+  Eigen::Vector3d best = Eigen::Vector3d::UnitX();
+  double best_d = 0.0;
+  for (const rig::Bone& b : armature.bones) {
+    const Eigen::Vector3d d = b.tail - armature.root_position;
+    if (d.norm() > best_d) {
+      best_d = d.norm();
+      best = d / d.norm();
     }
   }
-  model.armature = b.armature;
-  model.animation = b.animation;
-  model.jaw_joint_head = b.jaw_joint_head;
+  return best;
+}
+
+/// Shape measures of the posed tongue (compare/shape.h) as point-data arrays for its .vtp:
+/// asymmetry_mm, groove_depth_mm, displacement_mm, mean_curvature.
+std::vector<viz::DataArray> tongue_shape_arrays(const compare::ShapeReference& reference,
+                                                const Eigen::MatrixX3d& posed) {
+  const compare::ShapeFrame frame = compare::shape_measures(reference, posed);
+  std::vector<viz::DataArray> arrays;
+  for (const auto& [name, values] : compare::shape_point_arrays(frame)) {
+    viz::DataArray a{name, 1, std::vector<double>(values.data(), values.data() + values.size()),
+                     false};
+    arrays.push_back(std::move(a));
+  }
+  return arrays;
+}
+
+} // namespace
+
+std::vector<std::string> write_vtk_series(const rig::SkinnedModel& model,
+                                          const VtkSeriesOptions& options, const fs::path& dir) {
+  const auto F = static_cast<std::int64_t>(model.animation.frames.size());
+  if (static_cast<std::int64_t>(options.frame_times_s.size()) != F) {
+    throw InputError("VTK series: " + std::to_string(options.frame_times_s.size()) +
+                     " frame times for " + std::to_string(F) + " animation frames");
+  }
+  for (const std::int64_t f : options.frames) {
+    if (f < 0 || f >= F) {
+      throw InputError("VTK series: frame " + std::to_string(f) + " is outside 0.." +
+                       std::to_string(F - 1));
+    }
+  }
+  if (model.weights.size() != model.parts.size()) {
+    throw InputError("VTK series: " + std::to_string(model.weights.size()) + " weights for " +
+                     std::to_string(model.parts.size()) + " parts");
+  }
+  std::vector<std::string> stems;
+  std::set<std::string> used;
+  for (std::size_t i = 0; i < model.parts.size(); ++i) {
+    std::string stem = file_stem(model.parts[i].name, i);
+    for (int n = 2; used.count(stem); ++n) {
+      stem = file_stem(model.parts[i].name, i) + "_" + std::to_string(n);
+    }
+    used.insert(stem);
+    stems.push_back(stem);
+  }
+
+  rig::SkinningOptions so;
+  so.method = options.skinning;
+  std::vector<std::optional<rig::Skinner>> skinners;
+  for (std::size_t i = 0; i < model.parts.size(); ++i) {
+    if (model.weights[i]) {
+      skinners.emplace_back(std::in_place, model.armature, *model.weights[i],
+                            model.parts[i].vertices, so);
+    } else {
+      skinners.emplace_back(std::nullopt);
+    }
+  }
+
+  std::optional<compare::ShapeReference> shape;
+  if (options.tongue_part >= 0 && options.tongue_part < static_cast<int>(model.parts.size())) {
+    compare::ShapeOptions so;
+    so.long_axis = tongue_long_axis(model.armature);
+    shape.emplace(model.parts[static_cast<std::size_t>(options.tongue_part)], so);
+  }
+
+  viz::VtkWriteOptions wo;
+  wo.scale = 1000.0;
+  wo.unit = "mm";
+  wo.write_time = true;
+  std::vector<std::string> files;
+  std::vector<viz::PvdEntry> entries;
+  std::vector<Eigen::MatrixX3d> posed(model.parts.size());
+  for (const std::int64_t f : options.frames) {
+    const auto fi = static_cast<std::size_t>(f);
+    wo.time_s = options.frame_times_s[fi];
+    for (std::size_t i = 0; i < model.parts.size(); ++i) {
+      const mesh::SurfaceMesh& part = model.parts[i];
+      if (skinners[i]) {
+        skinners[i]->skin(model.animation.frames[fi], posed[i]);
+      } else {
+        posed[i] = part.vertices;
+      }
+      const Eigen::MatrixX3d d = posed[i] - part.vertices;
+      std::vector<viz::DataArray> point_data;
+      const bool is_tongue = shape && static_cast<int>(i) == options.tongue_part;
+      if (is_tongue) {
+        // displacement_mm comes with the shape measures, computed the same way.
+        point_data = tongue_shape_arrays(*shape, posed[i]);
+      } else {
+        viz::DataArray distance{"displacement_mm", 1, {}, false};
+        distance.values.resize(static_cast<std::size_t>(d.rows()));
+        for (Eigen::Index v = 0; v < d.rows(); ++v) {
+          distance.values[static_cast<std::size_t>(v)] = d.row(v).norm() * 1e3;
+        }
+        point_data.push_back(std::move(distance));
+      }
+      if (is_tongue) {
+        viz::DataArray vec{"displacement_vector_mm", 3, {}, false};
+        vec.values.reserve(static_cast<std::size_t>(3 * d.rows()));
+        for (Eigen::Index v = 0; v < d.rows(); ++v) {
+          for (int c = 0; c < 3; ++c) {
+            vec.values.push_back(d(v, c) * 1e3);
+          }
+        }
+        point_data.push_back(std::move(vec));
+      }
+      const std::string file = frame_file(stems[i], f);
+      viz::write_vtp(dir / file, posed[i], part.faces, point_data, {}, wo);
+      files.push_back(file);
+      entries.push_back({options.frame_times_s[fi], static_cast<int>(i), part.name, file});
+    }
+  }
+  viz::write_pvd(dir / "model.pvd", entries);
+  files.push_back("model.pvd");
+  return files;
+}
+
+std::vector<std::string> write_bundle(const BundleContent& b, const fs::path& dir, bool replace) {
+  rig::SkinnedModel model = b.model;
+  model.name = b.name.empty() ? model.name : b.name;
   std::vector<std::string> files;
   write_directory_atomic(
       dir,
@@ -53,6 +198,12 @@ std::vector<std::string> write_bundle(const BundleContent& b, const fs::path& di
         for (const char* f : {"validation/coils.pos", "validation/targets.pos",
                               "validation/virtual_coils.pos", "validation/report.json"}) {
           files.push_back(f);
+        }
+        if (b.vtk) {
+          fs::create_directory(tmp / "vtk");
+          for (const auto& f : write_vtk_series(model, *b.vtk, tmp / "vtk")) {
+            files.push_back("vtk/" + f);
+          }
         }
         nlohmann::json manifest = b.manifest;
         manifest["files"] = files;

@@ -137,17 +137,83 @@ std::string fmt(double v, int decimals) {
   return o.str();
 }
 
+
+/// Zero-phase low-pass of the IK targets (and the jaw's translation) over the output frames.
+/// It goes through ema::smooth on a recording with one channel per node, so a missing target
+/// splits the signal into runs exactly as a missing coil sample does in [ema].smooth_hz.
+nlohmann::json smooth_targets(ik::CoilTargets& targets, const std::vector<std::string>& nodes,
+                              double rate, double cutoff_hz) {
+  const auto F = static_cast<std::int64_t>(targets.frames.size());
+  std::vector<std::string> names;
+  for (const auto& n : nodes) {
+    names.push_back("node:" + n);
+  }
+  const int jaw_channel = targets.has_jaw ? static_cast<int>(names.size()) : -1;
+  if (targets.has_jaw) {
+    names.push_back("jaw translation");
+  }
+  ema::Recording r(names, F, rate);
+  for (std::int64_t f = 0; f < F; ++f) {
+    for (const ik::Target& t : targets.frames[static_cast<std::size_t>(f)]) {
+      const auto k = std::find(nodes.begin(), nodes.end(), t.node) - nodes.begin();
+      if (k < static_cast<std::ptrdiff_t>(nodes.size()) && t.position.allFinite()) {
+        r.position(f, static_cast<int>(k)) = t.position;
+        r.set_valid(f, static_cast<int>(k), true);
+      }
+    }
+    if (jaw_channel >= 0) {
+      r.position(f, jaw_channel) = targets.jaw[static_cast<std::size_t>(f)].translation;
+      r.set_valid(f, jaw_channel, true);
+    }
+  }
+  const ema::SmoothResult smoothed = ema::smooth(std::move(r), cutoff_hz);
+  for (std::int64_t f = 0; f < F; ++f) {
+    for (ik::Target& t : targets.frames[static_cast<std::size_t>(f)]) {
+      const auto k = std::find(nodes.begin(), nodes.end(), t.node) - nodes.begin();
+      if (k < static_cast<std::ptrdiff_t>(nodes.size()) &&
+          smoothed.recording.is_valid(f, static_cast<int>(k))) {
+        t.position = smoothed.recording.position(f, static_cast<int>(k));
+      }
+    }
+    if (jaw_channel >= 0) {
+      targets.jaw[static_cast<std::size_t>(f)].translation =
+          smoothed.recording.position(f, jaw_channel);
+    }
+  }
+  return {{"cutoff_hz", cutoff_hz},
+          {"filter", "zero-phase Butterworth, order " + std::to_string(smoothed.filter.order) +
+                         " per pass (forward-backward)"},
+          {"runs", smoothed.num_runs},
+          {"short_runs", smoothed.short_runs.size()}};
+}
+
 } // namespace
 
-CompileResult compile(const Config& config, const CompileOptions& options,
-                      const ProgressCallback& progress) {
-  CompileResult result;
+rig::SkinningMethod parse_skinning_method(const std::string& name, const std::string& where) {
+  if (name == "lbs") {
+    return rig::SkinningMethod::lbs;
+  }
+  if (name == "dqs") {
+    return rig::SkinningMethod::dqs;
+  }
+  throw InputError(where + ": skinning method '" + name +
+                   "' is not one of lbs (linear blend), dqs (dual quaternion)");
+}
+
+Production produce(const Config& config, const ProgressCallback& progress) {
+  Production result;
   const std::string cfg = where(config);
 
   // ---- inputs, all checked before anything is written -------------------------------
   report(progress, "reading", 0.0);
-  if (config.vtk) {
-    throw InputError(cfg + ": output.vtk = true: VTK output of compile is not implemented yet");
+  const rig::SkinningMethod analysis_skinning = parse_skinning_method(config.skinning, cfg);
+  if (config.vtk_every < 1) {
+    throw InputError(cfg + ": output.vtk_every = " + std::to_string(config.vtk_every) +
+                     " must be at least 1");
+  }
+  if (config.target_smooth_hz < 0.0 || !std::isfinite(config.target_smooth_hz)) {
+    throw InputError(cfg + ": ik.target_smooth_hz = " + fmt(config.target_smooth_hz, 3) +
+                     " must be 0 (off) or a cutoff in Hz");
   }
   if (config.parts.empty()) {
     throw InputError(cfg + ": no model parts ([[model.parts]])");
@@ -325,6 +391,17 @@ CompileResult compile(const Config& config, const CompileOptions& options,
     throw InputError(cfg + ": ema.reference_frame = " + std::to_string(config.reference_frame) +
                      " but the recording has " + std::to_string(F) + " frames");
   }
+  for (const std::int64_t f : config.vtk_frames) {
+    if (f < 0 || f >= F) {
+      throw InputError(cfg + ": output.vtk_frames lists frame " + std::to_string(f) +
+                       " but the output has frames 0 to " + std::to_string(F - 1) + " (" +
+                       fmt(rate, 1) + " Hz)");
+    }
+  }
+  if (config.target_smooth_hz > 0.0 && !(config.target_smooth_hz < rate / 2)) {
+    throw InputError(cfg + ": ik.target_smooth_hz = " + fmt(config.target_smooth_hz, 3) +
+                     " Hz must be below half the output rate (" + fmt(rate / 2, 3) + " Hz)");
+  }
 
   // ---- targets ----------------------------------------------------------------------
   report(progress, "targets", 0.2);
@@ -354,7 +431,11 @@ CompileResult compile(const Config& config, const CompileOptions& options,
   to.reference_frame = config.reference_frame;
   to.fit_layout = config.fit_layout;
   to.jaw_node = jaw_seed_name.empty() ? std::string("\x01none") : jaw_seed_name;
-  const ik::CoilTargets targets = ik::targets_from_coils(coil_trajectories(processed), seeds, to);
+  ik::CoilTargets targets = ik::targets_from_coils(coil_trajectories(processed), seeds, to);
+  nlohmann::json target_smoothing;
+  if (config.target_smooth_hz > 0.0) {
+    target_smoothing = smooth_targets(targets, nodes, rate, config.target_smooth_hz);
+  }
   const ik::CoilTargets measured_targets =
       ik::targets_from_coils(coil_trajectories(measured), seeds, to);
 
@@ -389,8 +470,10 @@ CompileResult compile(const Config& config, const CompileOptions& options,
   animation.start_time_s = processed.time_origin_s();
   animation.frames.reserve(static_cast<std::size_t>(F));
 
+  // The exports carry LBS (the only method COLLADA and glTF define); the analysis outputs
+  // computed here (tongue volume, virtual coils) use the configured method.
   rig::SkinningOptions skin_options;
-  skin_options.method = rig::SkinningMethod::lbs;
+  skin_options.method = analysis_skinning;
   rig::Skinner skinner(armature, heat.weights, tongue.vertices, skin_options);
   Eigen::MatrixX3d posed(tongue.num_vertices(), 3);
 
@@ -540,26 +623,52 @@ CompileResult compile(const Config& config, const CompileOptions& options,
     ik_json["layout_fit_rms_mm"] = targets.layout_fit->rms * 1e3;
     ik_json["layout_fit_max_mm"] = targets.layout_fit->max * 1e3;
   }
+  if (!target_smoothing.is_null()) {
+    ik_json["target_smoothing"] = target_smoothing;
+  }
 
-  // ---- bundle -----------------------------------------------------------------------
-  report(progress, "writing", 0.85);
-  BundleContent bundle;
-  bundle.name = config.name;
-  bundle.parts = parts;
-  bundle.part_bindings = part_binding;
-  bundle.weights = part_weights;
-  bundle.armature = armature;
-  bundle.animation = animation;
-  bundle.jaw_joint_head = jaw_seed;
-  bundle.coils = trajectories_recording(vc_names, measured_positions, rate,
-                                        animation.start_time_s, "measured coils (model frame)");
-  bundle.targets = trajectories_recording(vc_names, target_positions, rate,
-                                          animation.start_time_s, "IK targets (model frame)");
-  bundle.virtual_coils = trajectories_recording(vc_names, virtual_coils, rate,
-                                                animation.start_time_s,
-                                                "virtual coils (seeds carried by the skinning, LBS)");
-  bundle.audio = config.audio;
-  bundle.segmentation = segmentation;
+  // ---- the production -----------------------------------------------------------------
+  const std::string method = std::string(rig::to_string(analysis_skinning));
+  result.name = config.name;
+  result.model.name = config.name;
+  result.model.parts = std::move(parts);
+  for (std::size_t i = 0; i < config.parts.size(); ++i) {
+    result.part_bindings.push_back(config.parts[i].binding);
+    if (config.parts[i].binding == PartBinding::fixed) {
+      result.model.weights.emplace_back(std::nullopt);
+    } else {
+      result.model.weights.emplace_back(std::move(part_weights[i]));
+    }
+  }
+  result.model.armature = armature;
+  result.model.animation = std::move(animation);
+  result.model.jaw_joint_head = jaw_seed;
+  result.tongue_part = skinned_part;
+  result.skinning = analysis_skinning;
+  result.coil_names = vc_names;
+  result.coil_channels = coils;
+  if (!jaw_seed_name.empty()) {
+    result.coil_channels.push_back(config.jaw_coil);
+  }
+  result.num_tongue_coils = nodes.size();
+  result.coils = std::move(measured_positions);
+  result.targets = std::move(target_positions);
+  result.virtual_coils = std::move(virtual_coils);
+  result.virtual_coil_weights = std::move(seed_weights);
+  result.virtual_coil_rest = std::move(seed_rest);
+  result.ik_residuals_m = std::move(residuals);
+  result.ik_reached = std::move(reached);
+  result.frame_times_s.resize(static_cast<std::size_t>(F));
+  for (std::int64_t f = 0; f < F; ++f) {
+    result.frame_times_s[static_cast<std::size_t>(f)] =
+        result.model.animation.start_time_s + result.model.animation.time_s(static_cast<std::size_t>(f));
+  }
+  result.tongue_rest_volume_m3 = v0;
+  result.tongue_volumes_m3 = std::move(volumes);
+  result.segmentation = std::move(segmentation);
+  result.audio = config.audio;
+  result.validation = validation;
+
   nlohmann::json sources = nlohmann::json::array();
   auto add_source = [&](const std::string& role, const fs::path& p) {
     if (!p.empty()) {
@@ -585,53 +694,166 @@ CompileResult compile(const Config& config, const CompileOptions& options,
   for (const auto& r : config.reference_coils) {
     coils_json.push_back({{"coil", r}, {"role", "reference"}});
   }
-  bundle.manifest = {{"format", "artimate-bundle"},
+  nlohmann::json parts_json = nlohmann::json::array();
+  for (std::size_t i = 0; i < result.model.parts.size(); ++i) {
+    parts_json.push_back({{"name", result.model.parts[i].name},
+                          {"binding", to_string(result.part_bindings[i])},
+                          {"vertices", result.model.parts[i].num_vertices()},
+                          {"faces", result.model.parts[i].num_faces()}});
+  }
+  // Which skinning each output used: COLLADA and glTF define LBS only, so the exports are
+  // LBS whatever the configuration says; the analysis outputs follow output.skinning.
+  const nlohmann::json skinning_json = {{"exports", "lbs"},
+                                        {"model.dae", "lbs"},
+                                        {"model.glb", "lbs"},
+                                        {"virtual_coils", method},
+                                        {"tongue_volume", method},
+                                        {"vtk", config.vtk ? nlohmann::json(method) : nlohmann::json()}};
+  result.manifest = {{"format", "artimate-bundle"},
                      {"format_version", 1},
                      {"name", config.name},
                      {"units", {{"length", "m"}, {"time", "s"}}},
                      {"frame", "x forward, y left, z up (model frame)"},
                      {"frame_rate_hz", rate},
                      {"num_frames", F},
-                     {"start_time_s", animation.start_time_s},
+                     {"start_time_s", result.model.animation.start_time_s},
+                     {"animation",
+                      {{"frame_rate_hz", rate},
+                       {"num_frames", F},
+                       {"start_time_s", result.model.animation.start_time_s},
+                       {"duration_s", double(F) / rate},
+                       {"time_note", "exported keyframe times start at 0; add start_time_s for "
+                                     "the recording's clock (segmentation.lab, validation/*.pos)"}}},
                      {"skinning_exported", "lbs"},
+                     {"skinning", skinning_json},
+                     {"parts", parts_json},
                      {"coils", coils_json},
                      {"sources", sources},
                      {"options",
                       {{"repair", config.repair},
                        {"max_gap_ms", config.max_gap_s * 1e3},
                        {"smooth_hz", config.smooth_hz},
+                       {"target_smooth_hz", config.target_smooth_hz},
                        {"reference_frame", config.reference_frame},
                        {"fit_layout", config.fit_layout},
-                       {"volume_preserving", config.volume_preserving}}}};
+                       {"volume_preserving", config.volume_preserving},
+                       {"skinning", method},
+                       {"vtk", config.vtk},
+                       {"vtk_every", config.vtk_every},
+                       {"vtk_frames", config.vtk_frames}}}};
   result.report = compare::to_json(validation);
   result.report["frames"] = F;
   result.report["frame_rate_hz"] = rate;
   result.report["duration_s"] = double(F) / rate;
-  result.report["skinning"] = "lbs (exports, virtual coils and volume)";
-  result.report["tongue_volume"]["method"] = "surface (divergence theorem), LBS";
+  result.report["start_time_s"] = result.model.animation.start_time_s;
+  result.report["skinning"] = skinning_json;
+  result.report["tongue_volume"]["method"] = "surface (divergence theorem), " + method;
   result.report["preprocessing"] = preprocessing;
   result.report["ik"] = ik_json;
   result.report["weights"] = {
       {"vertices_without_visible_bone", heat.num_vertices_without_visible_bone},
       {"fallback_components", heat.num_fallback_components}};
   result.report["warnings"] = result.warnings;
-  bundle.report = result.report;
+  report(progress, "produced", 0.85);
+  return result;
+}
 
+namespace {
+/// The output frames written to vtk/: output.vtk_frames (sorted, once each), or every
+/// output.vtk_every-th frame from 0.
+std::vector<std::int64_t> vtk_output_frames(const Config& config, std::int64_t num_frames) {
+  std::vector<std::int64_t> frames;
+  if (!config.vtk_frames.empty()) {
+    frames = config.vtk_frames;
+    std::sort(frames.begin(), frames.end());
+    frames.erase(std::unique(frames.begin(), frames.end()), frames.end());
+    frames.erase(std::remove_if(frames.begin(), frames.end(),
+                                [&](std::int64_t f) { return f < 0 || f >= num_frames; }),
+                 frames.end());
+    return frames;
+  }
+  const std::int64_t every = std::max(1, config.vtk_every);
+  for (std::int64_t f = 0; f < num_frames; f += every) {
+    frames.push_back(f);
+  }
+  return frames;
+}
+} // namespace
+
+CompileResult compile(const Config& config, const CompileOptions& options,
+                      const ProgressCallback& progress) {
   const fs::path out_dir = config.out_dir.empty() ? fs::path("out") : config.out_dir;
+  CompileResult result;
   result.bundle = out_dir / config.name;
+  // Refuse an existing bundle before the (possibly long) work, not after it.
+  {
+    std::error_code ec;
+    if (!options.replace && fs::exists(result.bundle, ec)) {
+      throw IoError(result.bundle.string() + ": already exists (use --force to replace it)");
+    }
+  }
+  Production p = produce(config, progress);
+
+  report(progress, "writing", 0.85);
+  const auto F = static_cast<std::int64_t>(p.model.animation.frames.size());
+  const double rate = p.model.animation.frame_rate_hz;
+  const double t0 = p.model.animation.start_time_s;
+  BundleContent bundle;
+  bundle.name = p.name;
+  bundle.model = p.model;
+  for (const PartBinding b : p.part_bindings) {
+    bundle.part_bindings.push_back(to_string(b));
+  }
+  bundle.coils = trajectories_recording(p.coil_names, p.coils, rate, t0,
+                                        "measured coils (model frame)");
+  bundle.targets = trajectories_recording(p.coil_names, p.targets, rate, t0,
+                                          "IK targets (model frame)");
+  bundle.virtual_coils = trajectories_recording(
+      p.coil_names, p.virtual_coils, rate, t0,
+      "virtual coils (seeds carried by the skinning, " +
+          std::string(rig::to_string(p.skinning)) + ")");
+  bundle.audio = p.audio;
+  bundle.segmentation = p.segmentation;
+  bundle.manifest = p.manifest;
+  bundle.report = p.report;
+  if (config.vtk) {
+    VtkSeriesOptions vtk;
+    vtk.frames = vtk_output_frames(config, F);
+    vtk.frame_times_s = p.frame_times_s;
+    vtk.skinning = p.skinning;
+    vtk.tongue_part = p.tongue_part;
+    bundle.vtk = std::move(vtk);
+  }
+  result.report = p.report;
+  result.warnings = p.warnings;
   result.files = write_bundle(bundle, result.bundle, options.replace);
 
   // ---- summary ----------------------------------------------------------------------
+  const nlohmann::json& ik_json = p.report["ik"];
   std::ostringstream s;
   s << "compiled " << config.name << ": " << F << " frames at " << fmt(rate, 1) << " Hz ("
-    << fmt(double(F) / rate, 2) << " s), " << armature.bones.size() << " bones, "
-    << tongue.num_vertices() << " tongue vertices\n";
-  s << compare::summary(validation);
-  s << "  IK: mean " << fmt(ik_json["mean_iterations"].get<double>(), 1) << " iterations/frame, " << unreached
+    << fmt(double(F) / rate, 2) << " s), " << p.model.armature.bones.size() << " bones, "
+    << p.model.parts[static_cast<std::size_t>(p.tongue_part)].num_vertices()
+    << " tongue vertices\n";
+  s << compare::summary(p.validation);
+  s << "  IK: mean " << fmt(ik_json["mean_iterations"].get<double>(), 1)
+    << " iterations/frame, " << ik_json["unreached_targets"].get<std::int64_t>()
     << " unreached target samples\n";
+  s << "  skinning: exports lbs, virtual coils and volume " << rig::to_string(p.skinning)
+    << "\n";
   s << "  wrote " << result.bundle.string() << "/: ";
-  for (std::size_t i = 0; i < result.files.size(); ++i) {
-    s << (i ? ", " : "") << result.files[i];
+  std::size_t vtk_files = 0;
+  bool first = true;
+  for (const auto& f : result.files) {
+    if (f.rfind("vtk/", 0) == 0 && f != "vtk/model.pvd") {
+      ++vtk_files;
+      continue;
+    }
+    s << (first ? "" : ", ") << f;
+    first = false;
+  }
+  if (vtk_files > 0) {
+    s << " and " << vtk_files << " vtk/*.vtp files";
   }
   s << "\n";
   result.summary = s.str();
@@ -651,9 +873,24 @@ CompileResult compile_default(const fs::path& out_dir, const CompileOptions& opt
       fs::remove_all(p, ec);
     }
   } cleanup{tmp};
+  {
+    // Refuse an existing bundle before generating the example (espeak-ng, simulation).
+    Config probe = example_config(tmp);
+    if (options.adjust_default) {
+      options.adjust_default(probe);
+    }
+    std::error_code ec;
+    const fs::path bundle = out_dir / probe.name;
+    if (!options.replace && fs::exists(bundle, ec)) {
+      throw IoError(bundle.string() + ": already exists (use --force to replace it)");
+    }
+  }
   report(progress, "embedded default", 0.0);
   write_example(tmp, {});
   Config config = read_config(tmp / "artimate.toml");
+  if (options.adjust_default) {
+    options.adjust_default(config);
+  }
   config.out_dir = out_dir;
   return compile(config, options, progress);
 }

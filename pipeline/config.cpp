@@ -191,7 +191,7 @@ Config parse_config(std::string_view text, const fs::path& file) {
   }
   Config c;
   c.source = file;
-  r.only_keys(root, "the configuration", {"name", "model", "ema", "media", "output"});
+  r.only_keys(root, "the configuration", {"name", "model", "ema", "ik", "media", "output"});
   r.get(root, "name", c.name);
   if (c.name.empty() || c.name.find('/') != std::string::npos || c.name == "." || c.name == "..") {
     throw FormatError(file, "'name' = \"" + c.name + "\" must be a plain folder name");
@@ -272,6 +272,11 @@ Config parse_config(std::string_view text, const fs::path& file) {
     r.get(*e, "smooth_hz", c.smooth_hz, 0.0, 1e6);
   }
 
+  if (const toml::table* k = r.table(root, "ik")) {
+    r.only_keys(*k, "[ik]", {"target_smooth_hz"});
+    r.get(*k, "target_smooth_hz", c.target_smooth_hz, 0.0, 1e6);
+  }
+
   if (const toml::table* m = r.table(root, "media")) {
     r.only_keys(*m, "[media]", {"audio", "segmentation"});
     r.get_path(*m, "audio", c.audio);
@@ -279,7 +284,8 @@ Config parse_config(std::string_view text, const fs::path& file) {
   }
 
   if (const toml::table* o = r.table(root, "output")) {
-    r.only_keys(*o, "[output]", {"dir", "frame_rate_hz", "skinning", "volume_preserving", "vtk"});
+    r.only_keys(*o, "[output]", {"dir", "frame_rate_hz", "skinning", "volume_preserving", "vtk",
+                                 "vtk_every", "vtk_frames"});
     r.get_path(*o, "dir", c.out_dir);
     r.get(*o, "frame_rate_hz", c.frame_rate_hz, 0.0, 10000.0);
     r.get(*o, "skinning", c.skinning);
@@ -288,6 +294,19 @@ Config parse_config(std::string_view text, const fs::path& file) {
     }
     r.get(*o, "volume_preserving", c.volume_preserving);
     r.get(*o, "vtk", c.vtk);
+    r.get(*o, "vtk_every", c.vtk_every, 1, 1 << 30);
+    if (const toml::node* n = o->get("vtk_frames")) {
+      const toml::array* a = n->as_array();
+      if (!a) {
+        r.fail(*n, "'vtk_frames' must be an array of output frame numbers, e.g. [0, 100, 200]");
+      }
+      for (const toml::node& e : *a) {
+        if (!e.is_integer() || e.as_integer()->get() < 0) {
+          r.fail(e, "'vtk_frames' must contain only frame numbers >= 0");
+        }
+        c.vtk_frames.push_back(e.as_integer()->get());
+      }
+    }
   }
   return c;
 }
@@ -339,6 +358,9 @@ std::string to_toml(const Config& c, const fs::path& base) {
       out << node << " = " << quoted(coil) << "\n";
     }
   }
+  out << "\n[ik]\n"
+      << "target_smooth_hz = " << number(c.target_smooth_hz)
+      << "  # zero-phase low-pass of the IK targets at the output rate; 0 = off\n";
   out << "\n[media]\n";
   if (!c.audio.empty()) {
     out << "audio = " << quoted(relative_to(c.audio, base)) << "\n";
@@ -353,10 +375,19 @@ std::string to_toml(const Config& c, const fs::path& base) {
     out << "# dir = \"out\"  # bundles go to <dir>/<name>/; default: out/ in the current folder\n";
   }
   out << "frame_rate_hz = " << number(c.frame_rate_hz) << "  # 0 = the recording's rate\n"
-      << "skinning = " << quoted(c.skinning) << "  # lbs or dqs for posed meshes and VTK\n"
+      << "skinning = " << quoted(c.skinning)
+      << "  # lbs or dqs: virtual coils, volume and VTK (exports are always lbs)\n"
       << "volume_preserving = " << (c.volume_preserving ? "true" : "false")
       << "  # stretched bones thin out to keep their volume\n"
-      << "vtk = " << (c.vtk ? "true" : "false") << "  # also write vtk/ for ParaView\n";
+      << "vtk = " << (c.vtk ? "true" : "false") << "  # also write vtk/ for ParaView\n"
+      << "vtk_every = " << c.vtk_every << "  # vtk/: every n-th output frame\n";
+  if (!c.vtk_frames.empty()) {
+    out << "vtk_frames = [";
+    for (std::size_t i = 0; i < c.vtk_frames.size(); ++i) {
+      out << (i ? ", " : "") << c.vtk_frames[i];
+    }
+    out << "]  # vtk/: only these output frames\n";
+  }
   return out.str();
 }
 

@@ -8,6 +8,7 @@
 
 #include "core/units.h"
 
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -55,6 +56,11 @@ struct Config {
   double max_rms = 0.0;                 ///< samples with RMS above this are bad; 0 = no check
   double smooth_hz = 0.0;               ///< zero-phase low-pass cutoff, Hz; 0 = off
 
+  // [ik]
+  /// Zero-phase Butterworth low-pass of the IK targets at the output rate (after head
+  /// correction, resampling and the layout fit), Hz; 0 = off. See docs/configuration.md.
+  double target_smooth_hz = 0.0;
+
   // [media]
   std::filesystem::path audio;          ///< optional .wav copied into the bundle
   std::filesystem::path segmentation;   ///< optional .lab / .TextGrid
@@ -62,9 +68,13 @@ struct Config {
   // [output]
   std::filesystem::path out_dir;        ///< bundles go to <out_dir>/<name>/; empty = ./out
   double frame_rate_hz = 0.0;           ///< output frame rate; 0 = the recording's rate
-  std::string skinning = "lbs";         ///< "lbs" or "dqs" for posed meshes and VTK output
+  /// "lbs" or "dqs": the method of the analysis outputs (virtual coils, tongue volume, VTK);
+  /// model.dae and model.glb always carry LBS, the method both formats define.
+  std::string skinning = "lbs";
   bool volume_preserving = true;        ///< bones keep their volume when they stretch
   bool vtk = false;                     ///< also write vtk/ (.vtp per frame, .pvd)
+  int vtk_every = 1;                    ///< VTK: every n-th output frame (0, n, 2n, ...), n ≥ 1
+  std::vector<std::int64_t> vtk_frames; ///< VTK: these output frames only (overrides vtk_every)
 };
 
 /// \brief Parses TOML text. Relative paths are resolved against `file`'s folder.

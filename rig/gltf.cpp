@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <limits>
 #include <sstream>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -119,6 +120,70 @@ std::vector<double> vec3(const Eigen::Vector3d& v) {
   return {v.x(), v.y(), v.z()};
 }
 
+tinygltf::Value number_array(const double* v, int n) {
+  tinygltf::Value::Array a;
+  for (int i = 0; i < n; ++i) {
+    a.emplace_back(v[i]);
+  }
+  return tinygltf::Value(std::move(a));
+}
+
+tinygltf::Value vec3_value(const Eigen::Vector3d& v) {
+  return number_array(v.data(), 3);
+}
+
+// What the joints and the animation channels cannot carry exactly (the bone tree, rest
+// frames in double precision, node attributes, the frame rate), so that rig/gltf_read.h
+// can rebuild the SkinnedModel. Stored as the asset's extras: viewers and the validator
+// ignore them, and assimp 5.2 does not read them (as node extras they became node
+// metadata holding nested objects, which assimp's SceneCombiner asserts on when it copies
+// the scene, e.g. in `assimp export`).
+tinygltf::Value artimate_extras(const SkinnedModel& model, bool y_up) {
+  const Armature& arm = model.armature;
+  using Object = tinygltf::Value::Object;
+  tinygltf::Value::Array bones;
+  for (const Bone& b : arm.bones) {
+    Object o;
+    o["name"] = tinygltf::Value(b.name);
+    o["head_node"] = tinygltf::Value(b.head_node);
+    o["parent"] = tinygltf::Value(b.parent);
+    o["head"] = vec3_value(b.head);
+    o["tail"] = vec3_value(b.tail);
+    o["length"] = tinygltf::Value(b.length);
+    double r[9];
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) {
+        r[3 * i + j] = b.rest_rotation(i, j);
+      }
+    }
+    o["rest_rotation"] = number_array(r, 9); // row-major
+    o["is_fixed"] = tinygltf::Value(b.is_fixed);
+    o["is_jaw_attached"] = tinygltf::Value(b.is_jaw_attached);
+    bones.emplace_back(std::move(o));
+  }
+  Object root;
+  root["name"] = tinygltf::Value(arm.root_node);
+  root["position"] = vec3_value(arm.root_position);
+  root["is_fixed"] = tinygltf::Value(arm.is_root_fixed);
+  root["is_jaw_attached"] = tinygltf::Value(arm.is_root_jaw_attached);
+  tinygltf::Value::Array skinned;
+  for (const auto& w : model.weights) {
+    skinned.emplace_back(w.has_value());
+  }
+  Object a;
+  a["format_version"] = tinygltf::Value(1);
+  a["y_up"] = tinygltf::Value(y_up);
+  a["root"] = tinygltf::Value(std::move(root));
+  a["bones"] = tinygltf::Value(std::move(bones));
+  a["jaw_joint_head"] = vec3_value(model.jaw_joint_head);
+  a["frame_rate_hz"] = tinygltf::Value(model.animation.frame_rate_hz);
+  a["start_time_s"] = tinygltf::Value(model.animation.start_time_s);
+  a["part_is_skinned"] = tinygltf::Value(std::move(skinned));
+  Object extras;
+  extras["artimate"] = tinygltf::Value(std::move(a));
+  return tinygltf::Value(std::move(extras));
+}
+
 void set_trs(tinygltf::Node& node, const JointTransform& t) {
   if (!t.translation.isZero(0.0)) {
     node.translation = vec3(t.translation);
@@ -161,6 +226,7 @@ std::string gltf_binary(const SkinnedModel& model, const GltfOptions& options) {
   tinygltf::Model m;
   m.asset.version = "2.0";
   m.asset.generator = detail::authoring_tool();
+  m.asset.extras = artimate_extras(model, options.y_up);
   Builder b(m);
 
   // Nodes: root (0), bones and the Jaw (1 .. root), then the parts.

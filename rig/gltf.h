@@ -20,6 +20,9 @@
 ///     transform relative to the root), LINEAR, at the frame times k / frame_rate_hz
 ///     seconds (one shared input accessor with min/max); successive rotation quaternions
 ///     kept in one hemisphere so that interpolation takes the short way.
+///   - the asset's `extras.artimate`: what the joints cannot carry exactly (bone
+///     tree, rest frames and lengths in double precision, fixed/jaw attributes, the Jaw
+///     joint's head, frame rate, which parts are skinned), read back by rig/gltf_read.h.
 /// Names are written as given (bones, parts, the model name for the scene, skin and
 /// animation). The bytes are deterministic.
 

@@ -3,6 +3,7 @@
 #include "core/error.h"
 
 #include <cmath>
+#include <cstring>
 #include <sstream>
 #include <string>
 
@@ -101,6 +102,61 @@ inline void blend12(const double* m0, const double* m1, const double* m2, const 
     m[k] = w0 * m0[k] + w1 * m1[k] + w2 * m2[k] + w3 * m3[k];
   }
 }
+
+// The LBS position kernel, the hot loop of compile (one call per output frame). The blend
+// of the influences' 3×4 matrices is written with GCC vector extensions, one 4-lane vector
+// per matrix row, and the function is compiled for AVX2 beside the baseline (SSE2) and
+// picked at load time (GCC function multi-versioning): 2× faster than the scalar loop on
+// the 20k-vertex benchmark tongue (bench/rig_bench.cpp). AVX2 does not enable FMA, and every
+// lane does the scalar code's operations in the scalar code's order, so the results are
+// bit-identical to run_lbs() on every CPU. (An AVX-512 clone was slower and contracted
+// multiply-adds into FMAs, which changes the last bits.)
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#define ARTIMATE_LBS_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define ARTIMATE_LBS_CLONES
+#endif
+#if defined(__GNUC__)
+typedef double Row4 __attribute__((vector_size(32)));
+
+ARTIMATE_LBS_CLONES
+void lbs_positions(const double* mats, const VertexInfluences* influences, const double* rest,
+                   Eigen::Index n, double* vx) {
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const VertexInfluences& vi = influences[i];
+    const double* m0 = mats + 12 * vi.index[0];
+    const double* m1 = mats + 12 * vi.index[1];
+    const double* m2 = mats + 12 * vi.index[2];
+    const double* m3 = mats + 12 * vi.index[3];
+    const double w0 = vi.weight[0], w1 = vi.weight[1], w2 = vi.weight[2], w3 = vi.weight[3];
+    const double px = rest[3 * i], py = rest[3 * i + 1], pz = rest[3 * i + 2];
+    double* out[3] = {vx + i, vx + n + i, vx + 2 * n + i};
+    for (int r = 0; r < 3; ++r) {
+      Row4 a, b, c, d; // unaligned loads of row r of each influence's matrix
+      std::memcpy(&a, m0 + 4 * r, sizeof a);
+      std::memcpy(&b, m1 + 4 * r, sizeof b);
+      std::memcpy(&c, m2 + 4 * r, sizeof c);
+      std::memcpy(&d, m3 + 4 * r, sizeof d);
+      const Row4 m = w0 * a + w1 * b + w2 * c + w3 * d;
+      *out[r] = m[0] * px + m[1] * py + m[2] * pz + m[3];
+    }
+  }
+}
+#else
+void lbs_positions(const double* mats, const VertexInfluences* influences, const double* rest,
+                   Eigen::Index n, double* vx) {
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const VertexInfluences& vi = influences[i];
+    double m[12];
+    blend12(mats + 12 * vi.index[0], mats + 12 * vi.index[1], mats + 12 * vi.index[2],
+            mats + 12 * vi.index[3], vi.weight[0], vi.weight[1], vi.weight[2], vi.weight[3], m);
+    const double px = rest[3 * i], py = rest[3 * i + 1], pz = rest[3 * i + 2];
+    vx[i] = m[0] * px + m[1] * py + m[2] * pz + m[3];
+    vx[n + i] = m[4] * px + m[5] * py + m[6] * pz + m[7];
+    vx[2 * n + i] = m[8] * px + m[9] * py + m[10] * pz + m[11];
+  }
+}
+#endif
 
 } // namespace
 
@@ -343,7 +399,8 @@ void Skinner::skin(const Pose& pose, Eigen::MatrixX3d& vertices) {
     vertices.resize(num_vertices(), 3);
   }
   if (options_.method == SkinningMethod::lbs) {
-    run_lbs<false>(vertices.data(), nullptr);
+    lbs_positions(matrices_.data(), influences_.data(), rest_.data(), num_vertices(),
+                  vertices.data());
   } else {
     run_dqs<false>(vertices.data(), nullptr);
   }

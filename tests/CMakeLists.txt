@@ -65,6 +65,87 @@ if(TARGET artimate_viz)
   endforeach()
 endif()
 
+# viz audit plots (V/V0 over time, J histogram): xvfb like the VizPlotTest block above.
+if(TARGET artimate_viz)
+  add_executable(viz_audit_plot_tests viz/audit_plots_test.cpp)
+  target_link_libraries(viz_audit_plot_tests PRIVATE artimate::viz ZLIB::ZLIB GTest::gtest GTest::gtest_main)
+  target_include_directories(viz_audit_plot_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(viz_audit_plot_tests PRIVATE ARTIMATE_SHARED_DATA="${ARTIMATE_SHARED_DATA}")
+  artimate_warnings(viz_audit_plot_tests)
+  foreach(case
+      volume_plot_has_requested_size_and_series_colours
+      volume_plot_places_ratios_linearly
+      volume_plot_marks_segments_linearly_in_time
+      volume_plot_leaves_nan_frames_out
+      histogram_bins_known_answers
+      histogram_bar_heights_follow_counts
+      histogram_draws_inverted_bins_red_and_marks_identity
+      histogram_of_prebinned_counts
+      rejects_bad_input_without_writing
+      fails_cleanly_without_display
+      missing_folder_is_io_error)
+    add_test(NAME VizAuditPlotTest.${case}
+      COMMAND ${ARTIMATE_XVFB_RUN} -a $<TARGET_FILE:viz_audit_plot_tests> --gtest_filter=VizAuditPlotTest.${case})
+    set_tests_properties(VizAuditPlotTest.${case} PROPERTIES LABELS "viz;xvfb" TIMEOUT 120 RESOURCE_LOCK xvfb
+      SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+    if(NOT ARTIMATE_XVFB_RUN)
+      set_tests_properties(VizAuditPlotTest.${case} PROPERTIES DISABLED TRUE)
+    endif()
+  endforeach()
+endif()
+
+# viz file writers need no display: a plain test executable, read back with VTK's readers.
+if(TARGET artimate_viz)
+  find_package(VTK 9.1 REQUIRED COMPONENTS IOXML IOXMLParser CommonDataModel)
+  artimate_add_gtest(viz_io_tests
+    SOURCES viz/vtk_series_test.cpp
+    DEPS artimate::viz VTK::IOXML VTK::IOXMLParser VTK::CommonDataModel)
+endif()
+
+# viz renders (helper D): offscreen scene renders, as the plot block above, one CTest per
+# case under `xvfb-run -a`; the default model gives the scenes.
+if(TARGET artimate_viz)
+  add_executable(viz_render_tests viz/render_test.cpp)
+  target_link_libraries(viz_render_tests PRIVATE artimate::viz artimate::model ZLIB::ZLIB
+    GTest::gtest GTest::gtest_main)
+  target_include_directories(viz_render_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(viz_render_tests PRIVATE ARTIMATE_SHARED_DATA="${ARTIMATE_SHARED_DATA}")
+  artimate_warnings(viz_render_tests)
+  foreach(case
+      writes_non_empty_png_of_requested_size
+      tongue_colours_follow_the_measure
+      sagittal_view_faces_left
+      same_frame_gives_identical_pixels
+      maxilla_is_see_through
+      draws_coils_and_targets_as_spheres
+      caption_and_scalar_bar_are_drawn
+      wireframe_covers_fewer_pixels
+      draws_normals_when_asked
+      contact_sheet_tiles_in_order
+      parses_views
+      rejects_bad_scenes_and_options_without_writing
+      fails_cleanly_without_display
+      VizViewerTest.plays_and_quits_by_itself
+      VizViewerTest.keys_step_toggle_and_take_screenshots
+      VizViewerTest.says_when_there_is_no_audio_device
+      VizViewerTest.snapshot_is_the_frame_as_rendered
+      VizViewerTest.rejects_bad_content_and_options
+      VizViewerTest.fails_cleanly_without_display)
+    if(case MATCHES "^VizViewerTest[.]")
+      set(name ${case})
+    else()
+      set(name VizRenderTest.${case})
+    endif()
+    add_test(NAME ${name}
+      COMMAND ${ARTIMATE_XVFB_RUN} -a $<TARGET_FILE:viz_render_tests> --gtest_filter=${name})
+    set_tests_properties(${name} PROPERTIES LABELS "viz;xvfb" TIMEOUT 120
+      RESOURCE_LOCK xvfb SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+    if(NOT ARTIMATE_XVFB_RUN)
+      set_tests_properties(${name} PROPERTIES DISABLED TRUE)
+    endif()
+  endforeach()
+endif()
+
 # mesh: OpenMesh (found GLOBAL by mesh/CMakeLists.txt) is the independent reader/writer that
 # the I/O tests compare against.
 artimate_add_gtest(mesh_tests
@@ -74,7 +155,15 @@ artimate_add_gtest(mesh_tests
     mesh/weld_test.cpp
     mesh/units_test.cpp
     mesh/io_test.cpp
+    mesh/tetrahedralize_test.cpp
+    mesh/mri_volume_test.cpp
+    mesh/repair_test.cpp
+    mesh/landmarks_test.cpp
   DEPS artimate::mesh OpenMeshCore)
+# mri_volume_test writes NIfTI files with VTK's own writer (an independent implementation).
+find_package(MPI COMPONENTS C)
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOImage IOXML)
+target_link_libraries(mesh_tests PRIVATE VTK::CommonCore VTK::CommonDataModel VTK::IOImage VTK::IOXML)
 
 # CLI tests of the `artimate` program (tests/cli/CMakeLists.txt; names cli_*).
 add_subdirectory(cli)
@@ -82,6 +171,7 @@ add_subdirectory(cli)
 artimate_add_gtest(rig_tests
   SOURCES
     rig/armature_test.cpp
+    rig/gltf_read_test.cpp rig/tet_weights_test.cpp rig/volume_correction_test.cpp
     rig/seeds_test.cpp rig/weights_test.cpp rig/skinning_test.cpp rig/export_test.cpp
   DEPS artimate::rig artimate::model tinyxml2::tinyxml2)
 
@@ -110,13 +200,25 @@ artimate_add_gtest(pipeline_tests
   SOURCES
     pipeline/config_test.cpp
     pipeline/example_test.cpp
+    pipeline/compile_test.cpp
+    pipeline/bundle_read_test.cpp
+    pipeline/audit_test.cpp
+    pipeline/mri_import_test.cpp
+    pipeline/render_test.cpp
   DEPS artimate::pipeline artimate::rig)
+# pipeline/audit_test.cpp reads the .vtu files back with VTK's own reader.
+find_package(MPI COMPONENTS C)
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
+target_link_libraries(pipeline_tests PRIVATE VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
 
 artimate_add_gtest(compare_tests
   SOURCES
     compare/trajectories_test.cpp
     compare/volume_test.cpp
     compare/report_test.cpp
+    compare/audit_test.cpp
+    compare/shape_test.cpp
+    compare/hausdorff_test.cpp
   DEPS artimate::compare)
 
 # COLLADA/glTF checks by other programs: xmllint, assimp, glTF validator, Blender (export_*).

@@ -253,9 +253,49 @@ artimate_cli_test(info_max_rms_none SHARED ARGS ema info ${_ema}/rticulate/0025.
 
 # ---- example and compile (tests/cli/compile_cli_test.sh) ------------------------------------
 foreach(case default config bad_dot two_roots missing_seed unknown_coil open_tongue
-        empty_recording bad_config)
+        empty_recording bad_config vtk vtk_frames vtk_default bad_vtk_frames bad_vtk_every
+        skinning bad_skinning smooth_targets bad_smooth_targets fit_layout)
   add_test(NAME cli_compile_${case}
     COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/compile_cli_test.sh" $<TARGET_FILE:artimate>
             "${_work}/compile_${case}" ${case})
   set_tests_properties(cli_compile_${case} PROPERTIES LABELS cli TIMEOUT 300)
+endforeach()
+
+# ---- mri-import and mesh tools (tests/cli/mesh_cli_test.sh; cases needing ../shared/data skip
+# inside the script when it is absent) --------------------------------------------------------
+foreach(case mri_import_labels mri_import_head mri_import_surface bad_inputs mesh_tools
+        mesh_register mesh_tetrahedralize)
+  add_test(NAME cli_mesh_${case}
+    COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/mesh_cli_test.sh" $<TARGET_FILE:artimate>
+            "${_work}/mesh_${case}" "${ARTIMATE_SHARED_DATA}" ${case})
+  set_tests_properties(cli_mesh_${case} PROPERTIES LABELS cli TIMEOUT 300)
+endforeach()
+artimate_cli_test(help_mri_import ARGS mri-import --help
+  CHECK -DEXPECT_EXIT=0
+  "-DSTDOUT_REGEX=--label@@--threshold@@--keep-components@@--smooth-passband@@--target-faces@@--edge-length FLOAT[^\n]*\n[^\n]*mm@@--unit@@--json@@-o,--output")
+artimate_cli_test(help_mesh ARGS mesh --help
+  CHECK -DEXPECT_EXIT=0 "-DSTDOUT_REGEX=check@@repair@@remesh@@convert@@tetrahedralize@@register")
+
+# ---- render and view (tests/cli/render_cli_test.sh, under xvfb-run; no_display unsets
+# DISPLAY itself) ------------------------------------------------------------------------------
+foreach(case render identical viewer no_model frame_range unknown_measure no_display)
+  add_test(NAME cli_render_${case}
+    COMMAND ${ARTIMATE_XVFB_RUN} -a bash "${CMAKE_CURRENT_SOURCE_DIR}/render_cli_test.sh"
+            $<TARGET_FILE:artimate> "${_work}/render_${case}" ${case})
+  set_tests_properties(cli_render_${case} PROPERTIES LABELS "cli;xvfb" TIMEOUT 300
+    RESOURCE_LOCK xvfb)
+  if(NOT ARTIMATE_XVFB_RUN)
+    set_tests_properties(cli_render_${case} PROPERTIES DISABLED TRUE)
+  endif()
+endforeach()
+
+# ---- audit (tests/cli/audit_cli_test.sh; the artisynth case skips inside the script when
+# ../shared/data is absent; plots render through xvfb-run when there is no display) -----------
+foreach(case default artisynth open_tongue self_intersecting tetgen_failure bad_bundle
+        frames_out_of_range usage)
+  add_test(NAME cli_audit_${case}
+    COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/audit_cli_test.sh" $<TARGET_FILE:artimate>
+            "${_work}/audit_${case}" "${ARTIMATE_SHARED_DATA}" ${case})
+  set_tests_properties(cli_audit_${case} PROPERTIES LABELS cli TIMEOUT 300 RESOURCE_LOCK xvfb
+    SKIP_REGULAR_EXPRESSION "SKIPPED:")
 endforeach()

@@ -91,6 +91,116 @@ bad_config)
   expect_error "artimate.toml:[0-9]+: .*\"lbs\" or \"dqs\"" "$exe" compile ex/artimate.toml --out o
   [ ! -e o ] || fail "output written"
   ;;
+vtk)
+  # --vtk-every N: a .vtp per written frame of every part (mm) and model.pvd.
+  example
+  "$exe" compile ex/artimate.toml --out o --vtk-every 50 > out.txt 2> err.txt || fail "compile failed: $(cat err.txt)"
+  grep -q "vtk/model.pvd and [0-9]* vtk/\*.vtp files" out.txt || fail "summary: $(cat out.txt)"
+  python3 - <<'PY' || fail "vtk tree check"
+import json, os, re
+b = "o/default"
+m = json.load(open(b + "/manifest.json"))
+F = m["num_frames"]
+parts = [p["name"] for p in m["parts"]]
+want = sorted("%s_%06d.vtp" % (p, f) for p in parts for f in range(0, F, 50))
+have = sorted(f for f in os.listdir(b + "/vtk") if f.endswith(".vtp"))
+assert have == want, (have, want)
+pvd = open(b + "/vtk/model.pvd").read()
+sets = re.findall(r'<DataSet timestep="([^"]+)" group="[^"]*" part="(\d+)" name="([^"]+)" file="([^"]+)"', pvd)
+assert len(sets) == len(want), len(sets)
+for t, part, name, f in sets:
+    frame = int(f[-10:-4])
+    assert abs(float(t) - (m["start_time_s"] + frame / m["frame_rate_hz"])) < 1e-9, (t, f)
+    assert parts[int(part)] == name and f.startswith(name + "_"), (part, name, f)
+tongue = open(b + "/vtk/tongue_000050.vtp", "rb").read()
+for a in [b"displacement_mm", b"asymmetry_mm", b"groove_depth_mm", b"mean_curvature"]:
+    assert b'Name="' + a + b'"' in tongue, a
+assert b'"mm"' in tongue or b">mm<" in tongue or b"unit" in tongue
+assert m["skinning"]["vtk"] == "lbs" and m["options"]["vtk_every"] == 50
+assert sum(1 for f in m["files"] if f.startswith("vtk/")) == len(want) + 1
+PY
+  ;;
+vtk_frames)
+  example
+  "$exe" --quiet compile ex/artimate.toml --out o --vtk-frames 7,0,7 || fail "compile failed"
+  n=$(ls o/default/vtk/*.vtp | wc -l)
+  [ "$n" -eq 10 ] || fail "expected 10 .vtp files (2 frames x 5 parts), got $n"
+  [ -s o/default/vtk/tongue_000007.vtp ] && [ -s o/default/vtk/maxilla_000000.vtp ] || fail "frames missing"
+  ;;
+vtk_default)
+  # Without a CONFIG the flags apply to the embedded default.
+  "$exe" --quiet compile --vtk-frames 0 || fail "compile failed"
+  [ -s out/default/vtk/model.pvd ] && [ -s out/default/vtk/tongue_000000.vtp ] || fail "no vtk/"
+  ;;
+bad_vtk_frames)
+  example
+  "$exe" compile ex/artimate.toml --out o --vtk-frames 0,x > out.txt 2> err.txt; rc=$?
+  [ "$rc" -eq 2 ] || fail "exit $rc, expected 2 (usage)"
+  grep -q "^artimate: error: --vtk-frames: 'x' is not a frame number" err.txt || fail "stderr: $(cat err.txt)"
+  [ ! -e o ] || fail "output written"
+  expect_error "artimate.toml: output.vtk_frames lists frame 999999 but the output has frames 0 to [0-9]+" \
+    "$exe" compile ex/artimate.toml --out o --vtk-frames 0,999999
+  [ ! -e o ] || fail "output written"
+  ;;
+bad_vtk_every)
+  example
+  expect_error "output.vtk_every = 0 must be at least 1" "$exe" compile ex/artimate.toml --out o --vtk-every 0
+  [ ! -e o ] || fail "output written"
+  sed -i 's/^vtk_every = .*/vtk_every = 0/' ex/artimate.toml
+  expect_error "artimate.toml:[0-9]+: 'vtk_every' = 0 is out of range" "$exe" compile ex/artimate.toml --out o
+  [ ! -e o ] || fail "output written"
+  ;;
+skinning)
+  example
+  "$exe" -q compile ex/artimate.toml --out o --skinning dqs --json > report.json || fail "compile failed"
+  python3 - <<'PY' || fail "skinning check"
+import json
+r = json.load(open("report.json"))
+m = json.load(open("o/default/manifest.json"))
+for d in (r["skinning"], m["skinning"]):
+    assert d["exports"] == "lbs" and d["model.dae"] == "lbs" and d["model.glb"] == "lbs", d
+    assert d["virtual_coils"] == "dqs" and d["tongue_volume"] == "dqs", d
+assert r["tongue_volume"]["method"].endswith("dqs")
+assert m["options"]["skinning"] == "dqs"
+PY
+  ;;
+bad_skinning)
+  example
+  expect_error "artimate.toml: skinning method 'xyz' is not one of lbs" "$exe" compile ex/artimate.toml --out o --skinning xyz
+  [ ! -e o ] || fail "output written"
+  expect_error "skinning method 'xyz' is not one of lbs" "$exe" compile --skinning xyz
+  [ ! -e out ] || fail "output written"
+  ;;
+smooth_targets)
+  example
+  "$exe" -q compile ex/artimate.toml --out o --smooth-targets 15 --json > report.json || fail "compile failed"
+  python3 - <<'PY' || fail "report check"
+import json
+r = json.load(open("report.json"))
+assert r["ik"]["target_smoothing"]["cutoff_hz"] == 15, r["ik"]
+m = json.load(open("o/default/manifest.json"))
+assert m["options"]["target_smooth_hz"] == 15
+PY
+  ;;
+bad_smooth_targets)
+  example
+  expect_error "ik.target_smooth_hz = 200.000 Hz must be below half the output rate" \
+    "$exe" compile ex/artimate.toml --out o --smooth-targets 200
+  [ ! -e o ] || fail "output written"
+  expect_error "ik.target_smooth_hz = -1.000 must be 0" "$exe" compile ex/artimate.toml --out o --smooth-targets -1
+  [ ! -e o ] || fail "output written"
+  ;;
+fit_layout)
+  example
+  "$exe" -q compile ex/artimate.toml --out o --fit-layout --json > report.json || fail "compile failed"
+  python3 - <<'PY' || fail "report check"
+import json
+r = json.load(open("report.json"))
+assert r["ik"]["layout_fit_rms_mm"] >= 0, r["ik"]
+m = json.load(open("o/default/manifest.json"))
+assert m["options"]["fit_layout"] is True
+PY
+  ;;
 *) fail "unknown case $case" ;;
 esac
 echo "ok: $case"

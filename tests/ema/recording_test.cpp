@@ -5,9 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace artimate::ema {
@@ -226,6 +228,112 @@ TEST(RecordingTest, quality_kind_none_frees_storage) {
   EXPECT_EQ(rec.quality(1, 0), 55.0f); // switching kinds keeps the values
   rec.set_quality_kind(QualityKind::none);
   EXPECT_EQ(rec.quality_kind(), QualityKind::none);
+}
+
+
+// ---- the sample allocator (detail::allocate_samples) -------------------------------------
+
+// Sizes on both sides of the thresholds: operator new below 128 KiB, page-granular mappings
+// up to 2 MiB, 2 MiB-aligned huge-page mappings from there on.
+TEST(SampleAllocatorTest, blocks_are_aligned_writable_and_disjoint) {
+  const std::vector<std::size_t> sizes = {1,       1024,          (128u << 10) - 1, 128u << 10,
+                                          1u << 20, (1u << 20) + 3, 2u << 20,         (5u << 20) + 7};
+  std::vector<unsigned char*> blocks;
+  for (std::size_t i = 0; i < sizes.size(); ++i) {
+    auto* p = static_cast<unsigned char*>(detail::allocate_samples(sizes[i]));
+    ASSERT_NE(p, nullptr);
+    const auto address = reinterpret_cast<std::uintptr_t>(p);
+    EXPECT_EQ(address % alignof(std::max_align_t), 0u) << sizes[i];
+#if defined(__linux__)
+    if (sizes[i] >= (2u << 20)) {
+      EXPECT_EQ(address % (2u << 20), 0u) << "huge-page block of " << sizes[i] << " bytes";
+    } else if (sizes[i] >= (128u << 10)) {
+      EXPECT_EQ(address % 4096u, 0u) << "mapped block of " << sizes[i] << " bytes";
+    }
+#endif
+    std::memset(p, int(i + 1), sizes[i]); // every byte writable
+    blocks.push_back(p);
+  }
+  // No block overwrote another: each still holds its own byte everywhere.
+  for (std::size_t i = 0; i < sizes.size(); ++i) {
+    const unsigned char expected = static_cast<unsigned char>(i + 1);
+    EXPECT_EQ(blocks[i][0], expected);
+    EXPECT_EQ(blocks[i][sizes[i] / 2], expected);
+    EXPECT_EQ(blocks[i][sizes[i] - 1], expected);
+  }
+  for (std::size_t i = 0; i < sizes.size(); ++i) {
+    detail::deallocate_samples(blocks[i], sizes[i]);
+  }
+  detail::deallocate_samples(nullptr, 12345); // a no-op, as for operator delete
+}
+
+#if defined(__linux__)
+TEST(SampleAllocatorTest, a_freed_large_block_is_reused_for_the_same_size) {
+  const std::size_t bytes = (3u << 20) + 100;
+  void* first = detail::allocate_samples(bytes);
+  detail::deallocate_samples(first, bytes);
+  void* second = detail::allocate_samples(bytes); // same mapped length: from the cache
+  EXPECT_EQ(second, first);
+  detail::deallocate_samples(second, bytes);
+}
+
+TEST(SampleAllocatorTest, more_freed_blocks_than_the_cache_keeps_are_all_usable_again) {
+  // 24 blocks of 4 MiB: the cache keeps at most 16 (64 MiB); the rest are unmapped. All of
+  // them must be allocatable and writable again afterwards, whichever way they came back.
+  const std::size_t bytes = 4u << 20;
+  std::vector<void*> blocks;
+  for (int round = 0; round < 2; ++round) {
+    for (int i = 0; i < 24; ++i) {
+      void* p = detail::allocate_samples(bytes);
+      std::memset(p, round * 24 + i, bytes);
+      blocks.push_back(p);
+    }
+    for (int i = 0; i < 24; ++i) {
+      const auto* p = static_cast<const unsigned char*>(blocks[std::size_t(i)]);
+      EXPECT_EQ(p[0], static_cast<unsigned char>(round * 24 + i));
+      EXPECT_EQ(p[bytes - 1], static_cast<unsigned char>(round * 24 + i));
+    }
+    for (void* p : blocks) {
+      detail::deallocate_samples(p, bytes);
+    }
+    blocks.clear();
+  }
+}
+#endif
+
+TEST(SampleAllocatorTest, a_recording_on_a_reused_block_starts_nan_and_invalid) {
+  // 60 s × 16 channels at 250 Hz: every array is a mapped block. The first recording dirties
+  // its blocks; the second, same shape, gets them back from the cache and must still start
+  // with NaN positions and invalid samples.
+  const std::vector<std::string> names(16, "coil");
+  const std::int64_t frames = 60 * 250;
+  {
+    Recording dirty(names, frames, 250.0, RecordingParts{true, QualityKind::rms, true, false});
+    dirty.positions().setConstant(1.0);
+    dirty.orientations().setConstant(2.0);
+    dirty.qualities().setConstant(3.0f);
+    dirty.extras().setConstant(4.0f);
+    dirty.valid_mask().setConstant(1);
+  }
+  const Recording fresh(names, frames, 250.0, RecordingParts{true, QualityKind::rms, true, false});
+  EXPECT_TRUE(fresh.positions().array().isNaN().all());
+  EXPECT_TRUE(fresh.orientations().array().isNaN().all());
+  EXPECT_TRUE(fresh.qualities().array().isNaN().all());
+  EXPECT_TRUE(fresh.extras().array().isNaN().all());
+  EXPECT_EQ(fresh.valid_mask().cast<int>().sum(), 0);
+}
+
+TEST(SampleAllocatorTest, copies_of_large_recordings_are_independent) {
+  Recording a = make_recording(16, 20000); // 7.7 MB of positions: huge-page blocks
+  const Recording copy = a;
+  EXPECT_TRUE(identical(a, copy));
+  a.position(19999, 15).x() = -7.0;
+  a.set_valid(0, 0, true);
+  EXPECT_EQ(copy.position(19999, 15).x(), 19999.0);
+  EXPECT_FALSE(copy.is_valid(0, 0));
+  Recording moved = std::move(a);
+  EXPECT_EQ(moved.position(19999, 15).x(), -7.0);
+  EXPECT_EQ(moved.num_frames(), 20000);
 }
 
 } // namespace

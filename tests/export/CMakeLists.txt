@@ -131,3 +131,97 @@ if(TARGET artimate)
     endif()
   endforeach()
 endif()
+
+# The same checks on a compile of the real ArtiSynth head-and-neck model (../shared/data:
+# badintongue.obj, badinjaw.obj, lowerteeth.obj, badinmaxilla.obj, upperteeth.obj, metres)
+# driven by a real AG500 recording (rticulate 0025.pos) with the coil layout fitted to the
+# seeds, DQS analysis and vtk/. The seeds, armature and configuration template are the
+# project's own (tests/data/artisynth/); the configuration gets the data paths at configure
+# time. Disabled when the shared data is absent.
+set(_artisynth_data "${ARTIMATE_SHARED_DATA}/models/artisynth")
+set(_artisynth_ema "${ARTIMATE_SHARED_DATA}/ema/rticulate")
+if(TARGET artimate)
+  set(ARTISYNTH_INPUTS "${PROJECT_SOURCE_DIR}/tests/data/artisynth")
+  set(_artisynth_out "${CMAKE_CURRENT_BINARY_DIR}/compile-artisynth")
+  set(_artisynth_bundle "${_artisynth_out}/artisynth")
+  configure_file(${ARTISYNTH_INPUTS}/artimate.toml.in
+                 ${CMAKE_CURRENT_BINARY_DIR}/artisynth/artimate.toml @ONLY)
+  set(_have_artisynth TRUE)
+  foreach(f ${_artisynth_data}/badintongue.obj ${_artisynth_data}/badinjaw.obj
+          ${_artisynth_data}/lowerteeth.obj ${_artisynth_data}/badinmaxilla.obj
+          ${_artisynth_data}/upperteeth.obj ${_artisynth_ema}/0025.pos
+          ${_artisynth_ema}/ptask_sensors_147_1.csv)
+    if(NOT EXISTS "${f}")
+      set(_have_artisynth FALSE)
+    endif()
+  endforeach()
+  add_test(NAME export_compile_artisynth
+           COMMAND artimate --quiet compile ${CMAKE_CURRENT_BINARY_DIR}/artisynth/artimate.toml
+                   --out ${_artisynth_out} --force)
+  set_tests_properties(export_compile_artisynth PROPERTIES LABELS export TIMEOUT 300
+                       FIXTURES_SETUP export_artisynth)
+  # What the bundle must hold: 5 parts, 20 frames, every coil tracked, a fitted layout, the
+  # DQS analysis reported, and vtk/ every 5th frame (4 frames × 5 parts + model.pvd).
+  add_test(NAME export_compile_artisynth_bundle
+    COMMAND python3 -c "
+import json, os, sys
+b = sys.argv[1]
+m = json.load(open(b + '/manifest.json'))
+r = json.load(open(b + '/validation/report.json'))
+assert m['num_frames'] == 20 and len(m['parts']) == 5, m
+assert m['parts'][0] == {'name': 'tongue', 'binding': 'skinned', 'vertices': 370, 'faces': 736}, m['parts'][0]
+assert m['skinning']['exports'] == 'lbs' and m['skinning']['vtk'] == 'dqs', m['skinning']
+assert r['ik']['layout_fit_rms_mm'] < 5.0, r['ik']
+assert r['ik']['unreached_targets'] == 0, r['ik']
+assert r['weights']['fallback_components'] == 0, r['weights']
+for c in r['virtual_vs_targets']['coils']:
+    assert c['max_mm'] < 0.05, c
+assert 0.99 < r['tongue_volume']['min_ratio'] <= r['tongue_volume']['max_ratio'] < 1.01, r['tongue_volume']
+vtk = sorted(os.listdir(b + '/vtk'))
+assert len(vtk) == 21 and 'model.pvd' in vtk and 'tongue_000015.vtp' in vtk, vtk
+print('artisynth bundle ok')
+" ${_artisynth_bundle})
+  add_test(NAME export_compile_artisynth_collada_xsd
+    COMMAND ${CMAKE_COMMAND} -E env XML_CATALOG_FILES=${_checks}/xml-catalog.xml
+            ${ARTIMATE_XMLLINT} --nonet --noout --schema ${ARTIMATE_COLLADA_XSD}
+            ${_artisynth_bundle}/model.dae)
+  add_test(NAME export_compile_artisynth_collada_coherency
+    COMMAND ${ARTIMATE_DAE_VALIDATOR} ${_artisynth_bundle}/model.dae --check-links
+            --check-unique-ids --check-unique-sids)
+  add_test(NAME export_compile_artisynth_gltf_validator
+    COMMAND ${ARTIMATE_NODE} ${_checks}/validate_gltf.js ${_artisynth_bundle}/model.glb
+            --no-warnings --validator ${ARTIMATE_GLTF_VALIDATOR})
+  foreach(format dae glb)
+    add_test(NAME export_compile_artisynth_assimp_${format}
+      COMMAND ${CMAKE_COMMAND} -DASSIMP=${ARTIMATE_ASSIMP} -DFILE=${_artisynth_bundle}/model.${format}
+              -DMESHES=5 -DWORK=${_artisynth_out}/assimp-${format} -P ${_checks}/assimp_check.cmake)
+    add_test(NAME export_compile_artisynth_blender_${format}
+      COMMAND ${CMAKE_COMMAND} -DBLENDER=${ARTIMATE_BLENDER} -DSCRIPT=${_checks}/blender_roundtrip.py
+              -DCOMPARE=$<TARGET_FILE:export_write_sample>
+              -DMODEL=${_artisynth_bundle}/model.${format} -P ${_checks}/blender_roundtrip.cmake)
+  endforeach()
+  foreach(pair "bundle;${_have_artisynth}"
+          "collada_xsd;${ARTIMATE_XMLLINT}" "collada_xsd;${ARTIMATE_COLLADA_XSD}"
+          "collada_coherency;${ARTIMATE_DAE_VALIDATOR}" "gltf_validator;${ARTIMATE_NODE}"
+          "gltf_validator;${ARTIMATE_GLTF_VALIDATOR}/package.json" "assimp_dae;${ARTIMATE_ASSIMP}"
+          "assimp_glb;${ARTIMATE_ASSIMP}" "blender_dae;${ARTIMATE_BLENDER}"
+          "blender_glb;${ARTIMATE_BLENDER}")
+    list(GET pair 0 t)
+    list(GET pair 1 r)
+    set(_labels export)
+    set(_timeout 120)
+    if(t MATCHES "^blender")
+      set(_labels "export;blender")
+      set(_timeout 300)
+    endif()
+    set_tests_properties(export_compile_artisynth_${t} PROPERTIES LABELS "${_labels}"
+                         TIMEOUT ${_timeout} FIXTURES_REQUIRED export_artisynth)
+    if(NOT _have_artisynth OR (NOT r STREQUAL "TRUE" AND (NOT r OR NOT EXISTS "${r}")))
+      set_tests_properties(export_compile_artisynth_${t} PROPERTIES DISABLED TRUE)
+    endif()
+  endforeach()
+  if(NOT _have_artisynth)
+    set_tests_properties(export_compile_artisynth PROPERTIES DISABLED TRUE)
+    message(STATUS "ArtiSynth export tests disabled: no ${_artisynth_data} or ${_artisynth_ema}")
+  endif()
+endif()

@@ -96,3 +96,47 @@ TEST(ConfigTest, errors_name_file_line_and_key) {
             std::string::npos);
   EXPECT_NE(error_of("name = \"../x\"\n").find("plain folder name"), std::string::npos);
 }
+
+TEST(ConfigTest, parses_vtk_selection_and_target_smoothing) {
+  const Config c = parse_config("[ik]\ntarget_smooth_hz = 12.5\n[output]\nvtk = true\n"
+                                "vtk_every = 25\nvtk_frames = [0, 10, 400]\n",
+                                "/data/c.toml");
+  EXPECT_DOUBLE_EQ(c.target_smooth_hz, 12.5);
+  EXPECT_TRUE(c.vtk);
+  EXPECT_EQ(c.vtk_every, 25);
+  EXPECT_EQ(c.vtk_frames, (std::vector<std::int64_t>{0, 10, 400}));
+  // Defaults: off, every frame, no list.
+  const Config d = parse_config("", "/data/c.toml");
+  EXPECT_DOUBLE_EQ(d.target_smooth_hz, 0.0);
+  EXPECT_EQ(d.vtk_every, 1);
+  EXPECT_TRUE(d.vtk_frames.empty());
+  EXPECT_EQ(d.skinning, "lbs");
+}
+
+TEST(ConfigTest, new_keys_round_trip_through_to_toml) {
+  Config c = parse_config(kConfig, "/data/c.toml");
+  c.target_smooth_hz = 8.0;
+  c.vtk_every = 7;
+  c.vtk_frames = {3, 9};
+  const Config back = parse_config(to_toml(c, "/data"), "/data/c.toml");
+  EXPECT_DOUBLE_EQ(back.target_smooth_hz, 8.0);
+  EXPECT_EQ(back.vtk_every, 7);
+  EXPECT_EQ(back.vtk_frames, c.vtk_frames);
+  c.vtk_frames.clear();
+  EXPECT_TRUE(parse_config(to_toml(c, "/data"), "/data/c.toml").vtk_frames.empty());
+}
+
+TEST(ConfigTest, bad_vtk_and_smoothing_values_name_the_line) {
+  EXPECT_EQ(error_of("[output]\nvtk_every = 0\n").substr(0, 15), "/data/c.toml:2:");
+  EXPECT_NE(error_of("[output]\nvtk_every = 0\n").find("out of range"), std::string::npos);
+  EXPECT_NE(error_of("[output]\nvtk_every = 2.5\n").find("must be an integer"), std::string::npos);
+  EXPECT_NE(error_of("[output]\nvtk_frames = 3\n").find("array of output frame numbers"),
+            std::string::npos);
+  EXPECT_NE(error_of("[output]\nvtk_frames = [1, -2]\n").find("frame numbers >= 0"),
+            std::string::npos);
+  EXPECT_NE(error_of("[output]\nvtk_frames = [\"a\"]\n").find("frame numbers >= 0"),
+            std::string::npos);
+  EXPECT_NE(error_of("[ik]\ntarget_smooth_hz = -1\n").find("out of range"), std::string::npos);
+  EXPECT_NE(error_of("[ik]\nsmooth = 3\n").find("unknown key 'smooth' in [ik]"),
+            std::string::npos);
+}

@@ -1,0 +1,85 @@
+#pragma once
+// The rig the rig benchmarks (bench/rig_bench.cpp) and the Blender comparison
+// (bench/blender_rig_bench.py, through the JSON that rig_bench --export-blender writes) share:
+// the embedded default tongue at a chosen resolution, the default 8-node armature, and IK
+// targets from a SIMULATED session (ema/simulate.h: the built-in corpus sentences, no noise,
+// no head motion, no dropouts; it is not speech data) turned into per-frame targets exactly
+// as `artimate compile` does (ik::targets_from_coils, reference frame 0, jaw from its coil).
+
+#include "core/rigid.h"
+#include "data/default_model.h"
+#include "ema/simulate.h"
+#include "ik/solver.h"
+#include "ik/targets.h"
+#include "mesh/surface_mesh.h"
+#include "rig/armature.h"
+
+#include <string>
+#include <vector>
+
+namespace artimate::bench {
+
+struct RigData {
+  mesh::SurfaceMesh tongue;
+  std::vector<mesh::Landmark> seeds;
+  rig::Armature armature;
+  std::vector<std::string> nodes;                ///< nodes with a coil (IK targets), then "Jaw"
+  std::vector<std::vector<ik::Target>> targets;  ///< per frame
+  std::vector<RigidTransform> jaw;               ///< per frame, jaw motion relative to rest
+  double rate_hz = 200.0;
+};
+
+inline RigData make_rig_data(int tongue_vertices, double duration_s, double rate_hz) {
+  RigData d;
+  d.rate_hz = rate_hz;
+  model::ModelOptions mo;
+  mo.tongue_vertices = tongue_vertices;
+  d.tongue = model::make_tongue(mo);
+  const std::vector<model::Seed> seeds = model::default_seeds();
+  d.seeds = model::seed_landmarks(seeds);
+  const rig::ArmatureGraph graph =
+      rig::parse_armature_dot(model::default_armature_dot(), "default_armature.dot");
+  d.armature = rig::build_armature(graph, d.seeds);
+
+  std::vector<std::string> names;
+  std::vector<Eigen::Vector3d> rest;
+  for (const model::Seed& s : seeds) {
+    names.push_back(s.name);
+    rest.push_back(s.position);
+  }
+  const ema::CoilLayout layout = ema::make_coil_layout(names, rest);
+  ema::CorpusOptions co;
+  co.duration_s = duration_s;
+  ema::SimulateOptions so;
+  so.sample_rate_hz = rate_hz;
+  so.noise_sigma_m = 0.0;
+  const ema::Recording rec = ema::simulate(ema::corpus_phones(co), layout, so);
+
+  // As pipeline/compile.cpp: every armature node with a coil of its name, then the jaw coil.
+  ik::CoilTrajectories t;
+  std::vector<int> channels;
+  for (const rig::ArmatureNode& n : graph.nodes) {
+    const int c = rec.find_channel(n.name);
+    if (c >= 0) {
+      t.nodes.push_back(n.name);
+      channels.push_back(c);
+    }
+  }
+  t.nodes.push_back("Jaw");
+  channels.push_back(rec.channel_index("Jaw"));
+  t.positions.resize(static_cast<std::size_t>(rec.num_frames()));
+  for (std::int64_t f = 0; f < rec.num_frames(); ++f) {
+    for (int c : channels) {
+      t.positions[static_cast<std::size_t>(f)].push_back(rec.position(f, c));
+    }
+  }
+  ik::TargetOptions to;
+  to.jaw_node = "Jaw";
+  const ik::CoilTargets ct = ik::targets_from_coils(t, d.seeds, to);
+  d.nodes = t.nodes;
+  d.targets = ct.frames;
+  d.jaw = ct.jaw;
+  return d;
+}
+
+} // namespace artimate::bench

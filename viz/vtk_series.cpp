@@ -1,0 +1,241 @@
+#include "viz/vtk_series.h"
+
+#include "core/error.h"
+#include "core/file_io.h"
+
+#include <vtkCellArray.h>
+#include <vtkCellData.h>
+#include <vtkDoubleArray.h>
+#include <vtkFieldData.h>
+#include <vtkIdTypeArray.h>
+#include <vtkIntArray.h>
+#include <vtkNew.h>
+#include <vtkObject.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkSmartPointer.h>
+#include <vtkStringArray.h>
+#include <vtkUnstructuredGrid.h>
+#include <vtkXMLPolyDataWriter.h>
+#include <vtkXMLUnstructuredGridWriter.h>
+
+#include <cmath>
+#include <sstream>
+
+namespace artimate::viz {
+namespace {
+
+// VTK reports through its global output window; library code never prints, so failures
+// are detected from return codes instead.
+struct QuietVtk {
+  int previous = vtkObject::GetGlobalWarningDisplay();
+  QuietVtk() { vtkObject::GlobalWarningDisplayOff(); }
+  ~QuietVtk() { vtkObject::SetGlobalWarningDisplay(previous); }
+  QuietVtk(const QuietVtk&) = delete;
+  QuietVtk& operator=(const QuietVtk&) = delete;
+};
+
+std::string where(const std::filesystem::path& path) { return path.string() + ": "; }
+
+vtkSmartPointer<vtkPoints> make_points(const std::filesystem::path& path,
+                                       const Eigen::MatrixX3d& vertices, double scale) {
+  if (!std::isfinite(scale) || scale <= 0.0) {
+    throw InputError(where(path) + "position scale must be finite and > 0, got " +
+                     std::to_string(scale));
+  }
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(vertices.rows());
+  for (Eigen::Index i = 0; i < vertices.rows(); ++i) {
+    const Eigen::Vector3d p = vertices.row(i).transpose() * scale;
+    if (!p.allFinite()) {
+      throw InputError(where(path) + "vertex " + std::to_string(i) + " is not finite");
+    }
+    points->SetPoint(i, p.data());
+  }
+  return points;
+}
+
+template <int N>
+vtkSmartPointer<vtkCellArray> make_cells(const std::filesystem::path& path,
+                                         const Eigen::Matrix<int, Eigen::Dynamic, N>& cells,
+                                         Eigen::Index num_vertices, const char* what) {
+  vtkNew<vtkIdTypeArray> offsets;
+  vtkNew<vtkIdTypeArray> connectivity;
+  offsets->SetNumberOfValues(cells.rows() + 1);
+  connectivity->SetNumberOfValues(cells.rows() * N);
+  offsets->SetValue(0, 0);
+  for (Eigen::Index c = 0; c < cells.rows(); ++c) {
+    for (int k = 0; k < N; ++k) {
+      const int v = cells(c, k);
+      if (v < 0 || v >= num_vertices) {
+        throw InputError(where(path) + what + " " + std::to_string(c) + " refers to vertex " +
+                         std::to_string(v) + ", but there are " +
+                         std::to_string(num_vertices) + " vertices");
+      }
+      connectivity->SetValue(c * N + k, v);
+    }
+    offsets->SetValue(c + 1, (c + 1) * N);
+  }
+  auto array = vtkSmartPointer<vtkCellArray>::New();
+  array->SetData(offsets, connectivity);
+  return array;
+}
+
+void add_arrays(const std::filesystem::path& path, vtkDataSetAttributes* attributes,
+                const std::vector<DataArray>& arrays, Eigen::Index count, const char* what) {
+  for (const DataArray& a : arrays) {
+    if (a.name.empty()) {
+      throw InputError(where(path) + "a " + std::string(what) + " array has no name");
+    }
+    if (a.components < 1) {
+      throw InputError(where(path) + std::string(what) + " array '" + a.name +
+                       "' has " + std::to_string(a.components) + " components; expected >= 1");
+    }
+    const auto expected = static_cast<std::size_t>(count) * static_cast<std::size_t>(a.components);
+    if (a.values.size() != expected) {
+      throw InputError(where(path) + std::string(what) + " array '" + a.name + "' has " +
+                       std::to_string(a.values.size()) + " values; expected " +
+                       std::to_string(expected) + " (" + std::to_string(count) + " × " +
+                       std::to_string(a.components) + ")");
+    }
+    vtkSmartPointer<vtkDataArray> array;
+    if (a.integer) {
+      auto ints = vtkSmartPointer<vtkIntArray>::New();
+      ints->SetNumberOfComponents(a.components);
+      ints->SetNumberOfValues(static_cast<vtkIdType>(expected));
+      for (std::size_t i = 0; i < expected; ++i) {
+        const double v = a.values[i];
+        if (!std::isfinite(v) || v != std::round(v) || std::abs(v) > 2147483647.0) {
+          throw InputError(where(path) + std::string(what) + " array '" + a.name +
+                           "' is integer but value " + std::to_string(i) + " is " +
+                           std::to_string(v));
+        }
+        ints->SetValue(static_cast<vtkIdType>(i), static_cast<int>(v));
+      }
+      array = ints;
+    } else {
+      auto doubles = vtkSmartPointer<vtkDoubleArray>::New();
+      doubles->SetNumberOfComponents(a.components);
+      doubles->SetNumberOfValues(static_cast<vtkIdType>(expected));
+      for (std::size_t i = 0; i < expected; ++i) {
+        if (!std::isfinite(a.values[i])) {
+          throw InputError(where(path) + std::string(what) + " array '" + a.name +
+                           "' value " + std::to_string(i) + " is not finite");
+        }
+        doubles->SetValue(static_cast<vtkIdType>(i), a.values[i]);
+      }
+      array = doubles;
+    }
+    array->SetName(a.name.c_str());
+    if (attributes->HasArray(a.name.c_str())) {
+      throw InputError(where(path) + std::string(what) + " array name '" + a.name +
+                       "' is used twice");
+    }
+    attributes->AddArray(array);
+  }
+}
+
+void add_field_data(vtkDataObject* data, const VtkWriteOptions& options) {
+  vtkNew<vtkStringArray> unit;
+  unit->SetName("unit");
+  unit->InsertNextValue(options.unit);
+  data->GetFieldData()->AddArray(unit);
+  if (options.write_time) {
+    vtkNew<vtkDoubleArray> time;
+    time->SetName("TimeValue");
+    time->InsertNextValue(options.time_s);
+    data->GetFieldData()->AddArray(time);
+  }
+}
+
+template <typename Writer>
+void write_with(const std::filesystem::path& path, vtkDataObject* data) {
+  vtkNew<Writer> writer;
+  writer->SetInputData(data);
+  writer->WriteToOutputStringOn();
+  writer->SetDataModeToAppended();
+  writer->EncodeAppendedDataOff(); // raw bytes: exact, and no base64/zlib cost per frame
+  writer->SetCompressorTypeToNone();
+  if (writer->Write() != 1) {
+    throw IoError(where(path) + "VTK's XML writer failed to write to memory");
+  }
+  write_file_atomic(path, writer->GetOutputString());
+}
+
+} // namespace
+
+void write_vtp(const std::filesystem::path& path, const Eigen::MatrixX3d& vertices,
+               const Eigen::MatrixX3i& faces, const std::vector<DataArray>& point_data,
+               const std::vector<DataArray>& cell_data, const VtkWriteOptions& options) {
+  QuietVtk quiet;
+  vtkNew<vtkPolyData> data;
+  data->SetPoints(make_points(path, vertices, options.scale));
+  data->SetPolys(make_cells<3>(path, faces, vertices.rows(), "face"));
+  add_arrays(path, data->GetPointData(), point_data, vertices.rows(), "point");
+  add_arrays(path, data->GetCellData(), cell_data, faces.rows(), "cell");
+  add_field_data(data, options);
+  write_with<vtkXMLPolyDataWriter>(path, data);
+}
+
+void write_vtu(const std::filesystem::path& path, const Eigen::MatrixX3d& vertices,
+               const Eigen::MatrixX4i& tets, const std::vector<DataArray>& point_data,
+               const std::vector<DataArray>& cell_data, const VtkWriteOptions& options) {
+  QuietVtk quiet;
+  vtkNew<vtkUnstructuredGrid> data;
+  data->SetPoints(make_points(path, vertices, options.scale));
+  data->SetCells(VTK_TETRA, make_cells<4>(path, tets, vertices.rows(), "tetrahedron"));
+  add_arrays(path, data->GetPointData(), point_data, vertices.rows(), "point");
+  add_arrays(path, data->GetCellData(), cell_data, tets.rows(), "cell");
+  add_field_data(data, options);
+  write_with<vtkXMLUnstructuredGridWriter>(path, data);
+}
+
+namespace {
+
+std::string xml_escape(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (char c : text) {
+    switch (c) {
+    case '&': out += "&amp;"; break;
+    case '<': out += "&lt;"; break;
+    case '>': out += "&gt;"; break;
+    case '"': out += "&quot;"; break;
+    default: out += c;
+    }
+  }
+  return out;
+}
+
+} // namespace
+
+std::string pvd_text(const std::vector<PvdEntry>& entries) {
+  std::ostringstream out;
+  out.precision(17);
+  out << "<?xml version=\"1.0\"?>\n"
+         "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+         "  <Collection>\n";
+  for (const PvdEntry& e : entries) {
+    if (!std::isfinite(e.time_s)) {
+      throw InputError("pvd entry '" + e.file + "' has a time that is not finite");
+    }
+    if (e.file.empty()) {
+      throw InputError("pvd entry at time " + std::to_string(e.time_s) + " names no file");
+    }
+    out << "    <DataSet timestep=\"" << e.time_s << "\" group=\"\" part=\"" << e.part << "\"";
+    if (!e.name.empty()) {
+      out << " name=\"" << xml_escape(e.name) << "\"";
+    }
+    out << " file=\"" << xml_escape(e.file) << "\"/>\n";
+  }
+  out << "  </Collection>\n</VTKFile>\n";
+  return out.str();
+}
+
+void write_pvd(const std::filesystem::path& path, const std::vector<PvdEntry>& entries) {
+  write_file_atomic(path, pvd_text(entries));
+}
+
+} // namespace artimate::viz
