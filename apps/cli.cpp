@@ -94,6 +94,16 @@ std::vector<std::string> split_list(std::string_view text, std::string_view opti
   return out;
 }
 
+std::string parse_error_of(const std::function<void(const std::string&)>& parse,
+                           const std::string& text) {
+  try {
+    parse(text);
+    return {};
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+}
+
 std::string fixed(double value, int decimals) {
   if (std::isnan(value)) {
     return "nan";

@@ -102,6 +102,12 @@ private:
 /// naming `option`.
 std::vector<std::string> split_list(std::string_view text, std::string_view option);
 
+/// \brief What a CLI11 check function returns for a value that `parse` reads (or rejects by
+/// throwing): "" when it returns, else the exception's message, so that a bad name is a usage
+/// error (exit 2) naming the problem.
+std::string parse_error_of(const std::function<void(const std::string&)>& parse,
+                           const std::string& text);
+
 /// Formats a double with `decimals` decimals ("nan" for NaN).
 std::string fixed(double value, int decimals);
 

@@ -33,6 +33,7 @@ struct CompileCommand {
   std::string skinning;       // "" = not given
   double smooth_targets = kNotGivenHz;
   bool fit_layout = false;
+  bool volume_correction = false;
 };
 
 /// Output flags that apply to the embedded default as well as to a CONFIG.
@@ -68,6 +69,9 @@ void apply_output_flags(const CompileCommand& o, pipeline::Config& c) {
   if (o.fit_layout) {
     c.fit_layout = true;
   }
+  if (o.volume_correction) {
+    c.volume_correction = true;
+  }
 }
 
 int run_compile(const CompileCommand& o, const Context& context) {
@@ -75,7 +79,7 @@ int run_compile(const CompileCommand& o, const Context& context) {
   pipeline::CompileOptions options;
   options.replace = o.force;
   if (o.vtk || o.vtk_every != kNotGiven || !o.vtk_frames.empty() || !o.skinning.empty() ||
-      o.smooth_targets != kNotGivenHz || o.fit_layout) {
+      o.smooth_targets != kNotGivenHz || o.fit_layout || o.volume_correction) {
     pipeline::Config probe;
     apply_output_flags(o, probe); // usage errors before any work
     options.adjust_default = [&o](pipeline::Config& c) { apply_output_flags(o, c); };
@@ -175,6 +179,10 @@ void register_compile_commands(CLI::App& app, Context& context) {
                   "([ik].target_smooth_hz)");
   cmd->add_flag("--fit-layout", o->fit_layout,
                 "Fit the coils' reference layout to the seeds rigidly first ([ema].fit_layout)");
+  cmd->add_flag("--volume-correction", o->volume_correction,
+                "Restore the tongue's rest volume per frame (virtual coils, volume, VTK and "
+                "model.glb as a morph target; model.dae stays uncorrected) "
+                "([output].volume_correction)");
   cmd->callback([o, &context] {
     context.set_action([o, &context] { return run_compile(*o, context); });
   });

@@ -47,12 +47,7 @@ struct InputOptions {
 
 // Format names are checked while parsing so that a typo is a usage error (exit 2).
 std::string check_format_name(const std::string& name) {
-  try {
-    ema::parse_format(name);
-    return {};
-  } catch (const InputError& e) {
-    return e.what();
-  }
+  return parse_error_of([](const std::string& n) { ema::parse_format(n); }, name);
 }
 
 void add_input_options(CLI::App* cmd, InputOptions& o) {

@@ -34,12 +34,7 @@ namespace {
 using nlohmann::json;
 
 std::string check_unit_name(const std::string& text) {
-  try {
-    parse_length_unit(text);
-    return {};
-  } catch (const InputError& e) {
-    return e.what();
-  }
+  return parse_error_of([](const std::string& t) { parse_length_unit(t); }, text);
 }
 
 std::optional<LengthUnit> unit_or_none(const std::string& text) {

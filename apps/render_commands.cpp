@@ -23,23 +23,17 @@ namespace artimate::cli {
 namespace {
 
 std::string check_measure(const std::string& name) {
-  try {
-    compare::shape_measure_unit(name);
-    return {};
-  } catch (const std::exception& e) {
-    return e.what();
-  }
+  return parse_error_of([](const std::string& n) { compare::shape_measure_unit(n); }, name);
 }
 
 std::string check_views(const std::string& list) {
-  try {
-    for (const auto& v : split_list(list, "--view")) {
-      viz::parse_view(v);
-    }
-    return {};
-  } catch (const std::exception& e) {
-    return e.what();
-  }
+  return parse_error_of(
+      [](const std::string& l) {
+        for (const auto& v : split_list(l, "--view")) {
+          viz::parse_view(v);
+        }
+      },
+      list);
 }
 
 // "WxH" in pixels.

@@ -25,3 +25,8 @@ artimate_warnings(mri_bench)
 add_executable(audit_bench audit_bench.cpp)
 target_link_libraries(audit_bench PRIVATE artimate::compare artimate::model benchmark::benchmark)
 artimate_warnings(audit_bench)
+
+# Shape measures per frame of the 5,000-vertex default tongue (issue 7; /tmp/perf-h.md).
+add_executable(shape_bench shape_bench.cpp)
+target_link_libraries(shape_bench PRIVATE artimate::compare artimate::model benchmark::benchmark)
+artimate_warnings(shape_bench)

@@ -27,6 +27,7 @@
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Geometry>
+#include <Eigen/SparseCholesky>
 
 #include <chrono>
 #include <cmath>
@@ -175,6 +176,13 @@ void BM_tet_weights(benchmark::State& state) {
     benchmark::DoNotOptimize(tw.vertices.data());
   }
   state.counters["tets"] = double(s.tets.num_tets());
+  // The size of the interior Laplacian's LDLᵀ factor (AMD ordering), which the corrected
+  // audit mode sweeps twice per frame to carry the interior with the surface correction.
+  const Eigen::SparseMatrix<double> l = rig::tet_laplacian(s.tets);
+  const Eigen::Index ni = s.tets.num_interior_vertices();
+  const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(l.bottomRightCorner(ni, ni));
+  state.counters["interior"] = double(ni);
+  state.counters["factor_nnz"] = double(ldlt.matrixL().nestedExpression().nonZeros());
 }
 BENCHMARK(BM_tet_weights)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 
@@ -206,6 +214,7 @@ BENCHMARK(BM_audit)
     ->Args({0, 1})
     ->Args({0, 2})
     ->Args({1, 2})
+    ->Args({2, 1})
     ->Args({2, 2})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1)

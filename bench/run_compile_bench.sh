@@ -13,10 +13,8 @@ set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 build="${1:-$here/build-bench}"
 runs="${2:-3}"
-if [ ! -f "$build/CMakeCache.txt" ]; then
-  cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release -DARTIMATE_BUILD_BENCH=ON \
-        -DARTIMATE_BUILD_TESTS=OFF >/dev/null
-fi
+source "$here/bench/lib.sh"
+configure_bench_build "$here" "$build"
 cmake --build "$build" --target artimate make_compile_session -j2 >/dev/null
 artimate="$build/apps/artimate"
 work="$(mktemp -d "${TMPDIR:-/tmp}/artimate-compile-bench.XXXXXX")"

@@ -10,10 +10,8 @@ set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 build="${1:-$here/build-bench}"
 [ $# -gt 0 ] && shift
-if [ ! -f "$build/CMakeCache.txt" ]; then
-  cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release -DARTIMATE_BUILD_BENCH=ON \
-        -DARTIMATE_BUILD_TESTS=OFF >/dev/null
-fi
+source "$here/bench/lib.sh"
+configure_bench_build "$here" "$build"
 cmake --build "$build" --target ema_bench -j"$(nproc 2>/dev/null || echo 2)" >/dev/null
 exec "$build/bench/ema_bench" --benchmark_counters_tabular=true --benchmark_min_time=0.5 \
      --benchmark_repetitions=5 --benchmark_report_aggregates_only=true "$@"

@@ -15,10 +15,8 @@ here="$(cd "$(dirname "$0")/.." && pwd)"
 build="${1:-$here/build-bench}"
 blender_frames="${2:-400}"
 blender_threads="${3:-1}"
-if [ ! -f "$build/CMakeCache.txt" ]; then
-  cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release -DARTIMATE_BUILD_BENCH=ON \
-        -DARTIMATE_BUILD_TESTS=OFF >/dev/null
-fi
+source "$here/bench/lib.sh"
+configure_bench_build "$here" "$build"
 cmake --build "$build" --target rig_bench -j2 >/dev/null
 work="$(mktemp -d "${TMPDIR:-/tmp}/artimate-rig-bench.XXXXXX")"
 trap 'rm -rf "$work"' EXIT

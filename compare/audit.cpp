@@ -12,12 +12,14 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <exception>
 #include <limits>
 #include <mutex>
 #include <sstream>
 #include <thread>
+
 
 namespace artimate::compare {
 
@@ -66,19 +68,119 @@ double pearson(const std::vector<double>& x, const std::vector<double>& y) {
   return sxy / std::sqrt(sxx * syy);
 }
 
-/// Per-thread, per-mode buffers: a Skinner carries per-frame state, so each thread has its own.
+/// Per-thread, per-mode buffers: a Skinner carries per-frame state, so each thread has its
+/// own; everything else is sized once and reused, so a frame allocates nothing but its
+/// FrameAudit.
 struct ModeWorkspace {
   std::unique_ptr<rig::Skinner> skinner;
+  rig::Pose pose;              // the frame's pose with the mode's lateral scale
   Eigen::MatrixX3d posed;
   Eigen::MatrixX3d surface;
+  Eigen::MatrixX3d offset;     // corrected modes: −L_IS d_S, the interior solve's right side
+  Eigen::MatrixX3d d_surface, d_interior; // corrected modes: the correction, on and inside
   Eigen::VectorXd j;
   std::vector<double> sorted;
-  std::vector<std::size_t> bin_counts;
-  std::vector<int> bin_slot;
+  std::vector<std::uint16_t> tet_bin;    // the quantile bin of each tet this frame
+  std::vector<std::uint32_t> hist_bin;   // the J-histogram slot of each tet this frame
+  std::vector<std::uint32_t> bin_counts; // 4 interleaved copies (lane = tet mod 4)
+  std::vector<signed char> bin_slot;     // −1, or the slot of a target bin
   std::vector<std::vector<double>> bin_values;
-  std::vector<double> region_volumes;
-  JHistogram histogram;
+  std::vector<double> region_volumes;    // 4 copies × #regions
+  std::vector<std::uint64_t> histogram4; // 4 copies × (below, bins..., above), all frames
 };
+
+/// Per-frame reductions of the tet pass, kept per lane (lane = tet index mod 4): four
+/// independent sums and minima instead of one serial chain, combined in a fixed order.
+struct TetLanes {
+  double total[4] = {0, 0, 0, 0};
+  double jmin[4], jmax[4];
+  double worst[4] = {0, 0, 0, 0}; // tet index (exact in a double)
+  double inverted[4] = {0, 0, 0, 0};
+  TetLanes() {
+    for (int l = 0; l < 4; ++l) {
+      jmin[l] = std::numeric_limits<double>::infinity();
+      jmax[l] = -std::numeric_limits<double>::infinity();
+    }
+  }
+};
+
+struct TetPassInput {
+  const double* v;         // posed vertices, column-major #V×3
+  Eigen::Index stride;     // #V
+  const int* corner[4];    // the tets' columns (MatrixX4i is column-major)
+  const double* inv_rest;  // 1 / V_t0
+  const double* rest;      // V_t0
+  Eigen::Index nt;
+};
+
+// One tet's J, the operations of the original loop in its order (so J is bit-identical to
+// the previous audit and to mesh::volume_ratios up to the final multiply).
+inline double tet_j(const TetPassInput& in, Eigen::Index t) {
+  const double* v = in.v;
+  const Eigen::Index s = in.stride;
+  const int a = in.corner[0][t], b = in.corner[1][t], c = in.corner[2][t], d = in.corner[3][t];
+  const double ax = v[a], ay = v[a + s], az = v[a + 2 * s];
+  const double bx = v[b] - ax, by = v[b + s] - ay, bz = v[b + 2 * s] - az;
+  const double cx = v[c] - ax, cy = v[c + s] - ay, cz = v[c + 2 * s] - az;
+  const double dx = v[d] - ax, dy = v[d + s] - ay, dz = v[d + 2 * s] - az;
+  const double vol = (bx * (cy * dz - cz * dy) + by * (cz * dx - cx * dz) + bz * (cx * dy - cy * dx)) / 6.0;
+  return vol * in.inv_rest[t];
+}
+
+inline void lane_update(TetLanes& r, int l, double j, double rest, Eigen::Index t) {
+  r.total[l] += j * rest;
+  if (j < r.jmin[l]) {
+    r.jmin[l] = j;
+    r.worst[l] = double(t);
+  }
+  r.jmax[l] = r.jmax[l] < j ? j : r.jmax[l];
+  r.inverted[l] += j <= 0.0 ? 1.0 : 0.0;
+}
+
+// J of every tet and the per-lane reductions, four tets per step with the four lanes in
+// registers (a lane index taken at run time kept them in memory, each update a
+// store-to-load round trip). The tets are read as they come: an AVX2 version with gathers
+// (vgatherdpd) was 30 % slower than this on the benchmark machine, so there is none.
+void tet_pass(const TetPassInput& in, double* __restrict j, TetLanes& r) {
+  const double* __restrict rest = in.rest;
+  double total[4], jmin[4], jmax[4], worst[4], inverted[4];
+  for (int l = 0; l < 4; ++l) {
+    total[l] = r.total[l];
+    jmin[l] = r.jmin[l];
+    jmax[l] = r.jmax[l];
+    worst[l] = r.worst[l];
+    inverted[l] = r.inverted[l];
+  }
+  const Eigen::Index nt = in.nt;
+  Eigen::Index t = 0;
+  for (; t + 4 <= nt; t += 4) {
+#pragma GCC unroll 4
+    for (int l = 0; l < 4; ++l) {
+      const Eigen::Index u = t + l;
+      const double jt = tet_j(in, u);
+      j[u] = jt;
+      total[l] += jt * rest[u];
+      if (jt < jmin[l]) {
+        jmin[l] = jt;
+        worst[l] = double(u);
+      }
+      jmax[l] = jmax[l] < jt ? jt : jmax[l];
+      inverted[l] += jt <= 0.0 ? 1.0 : 0.0;
+    }
+  }
+  for (int l = 0; l < 4; ++l) {
+    r.total[l] = total[l];
+    r.jmin[l] = jmin[l];
+    r.jmax[l] = jmax[l];
+    r.worst[l] = worst[l];
+    r.inverted[l] = inverted[l];
+  }
+  for (; t < nt; ++t) {
+    const double jt = tet_j(in, t);
+    j[t] = jt;
+    lane_update(r, static_cast<int>(t & 3), jt, rest[t], t);
+  }
+}
 
 } // namespace
 
@@ -171,17 +273,21 @@ struct VolumeAuditor::Impl {
   // Corrected modes: the corrector works on the surface; the interior follows the
   // correction's displacement harmonically (the same extension as the interior weights).
   std::unique_ptr<rig::VolumeCorrector> corrector;
-  std::unique_ptr<Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>> interior_solver;
+  // The interior Laplacian's LDLᵀ factor (Eigen's SimplicialLDLT, AMD ordering), unpacked
+  // for interior_offset(): L (unit lower, column-major), 1/D, and the permutation P.
   Eigen::SparseMatrix<double> l_is;
+  Eigen::SparseMatrix<double> factor_l;
+  std::vector<double> inv_diag;
+  std::vector<int> perm;
 
-  rig::Pose adjusted(const rig::Pose& pose, const AuditMode& mode) const {
-    rig::Pose p = pose;
-    for (auto& b : p.bones) {
+  /// `pose` with the mode's lateral bone scale, into `out` (reused: no allocation per frame).
+  void adjust_into(const rig::Pose& pose, const AuditMode& mode, rig::Pose& out) const {
+    out = pose;
+    for (auto& b : out.bones) {
       b.lateral_scale = mode.bone_scale == BoneScale::volume_preserving
                             ? (b.stretch > 0.0 ? 1.0 / std::sqrt(b.stretch) : b.lateral_scale)
                             : 1.0;
     }
-    return p;
   }
 
   std::unique_ptr<rig::Skinner> make_skinner(const AuditMode& mode) const {
@@ -190,54 +296,186 @@ struct VolumeAuditor::Impl {
     return std::make_unique<rig::Skinner>(armature, weights, rest.vertices, so);
   }
 
-  /// Skins (and corrects) into ws.posed and fills ws.j. Returns the correction frame.
-  rig::VolumeCorrectionFrame pose_into(const rig::Pose& pose, const AuditMode& mode,
-                                       ModeWorkspace& ws) const {
-    ws.skinner->skin(adjusted(pose, mode), ws.posed);
+  /// The interior's share of the surface correction: d_I = −L_II⁻¹ L_IS d_S, the harmonic
+  /// extension (the same operator as the interior weights), with the factorisation done once.
+  /// The three coordinates are solved together (one sweep of the factor for all three rather
+  /// than one per column: the solve is memory-bound, the factor being ~10× larger than the
+  /// mesh), with the operations of Eigen's SimplicialLDLT solve in its order per column.
+  void interior_offset(const Eigen::MatrixX3d& d_surface, Eigen::MatrixX3d& d_interior,
+                       ModeWorkspace& ws) const {
+    const Eigen::Index ni = rest.num_interior_vertices();
+    // rhs = −(L_IS d_S), in the factor's permuted order, rows of 3 (x, y, z together).
+    Eigen::MatrixX3d& rhs = ws.offset;
+    rhs.setZero(ni, 3);
+    for (Eigen::Index c = 0; c < l_is.outerSize(); ++c) {
+      const double sx = d_surface(c, 0), sy = d_surface(c, 1), sz = d_surface(c, 2);
+      for (Eigen::SparseMatrix<double>::InnerIterator it(l_is, c); it; ++it) {
+        rhs(it.row(), 0) += it.value() * sx;
+        rhs(it.row(), 1) += it.value() * sy;
+        rhs(it.row(), 2) += it.value() * sz;
+      }
+    }
+    std::vector<double>& x = ws.sorted; // 3 per row, permuted
+    x.resize(static_cast<std::size_t>(3 * ni));
+    for (Eigen::Index i = 0; i < ni; ++i) {
+      const auto p = static_cast<std::size_t>(3 * perm[static_cast<std::size_t>(i)]);
+      x[p] = -rhs(i, 0);
+      x[p + 1] = -rhs(i, 1);
+      x[p + 2] = -rhs(i, 2);
+    }
+    // L (unit lower, column-major: forward substitution by columns), D⁻¹, Lᵀ (backward).
+    // (A row-wise forward sweep, keeping each row's sums in registers, was slower: its sums
+    // are chains of dependent subtractions, where the column sweep's updates are independent.)
+    const int* outer = factor_l.outerIndexPtr();
+    const int* inner = factor_l.innerIndexPtr();
+    const double* val = factor_l.valuePtr();
+    for (Eigen::Index c = 0; c < ni; ++c) {
+      const double* xc = &x[static_cast<std::size_t>(3 * c)];
+      const double x0 = xc[0], x1 = xc[1], x2 = xc[2];
+      for (int k = outer[c]; k < outer[c + 1]; ++k) {
+        const int r = inner[k];
+        if (r == c) {
+          continue;
+        }
+        double* xr = &x[static_cast<std::size_t>(3 * r)];
+        xr[0] -= val[k] * x0;
+        xr[1] -= val[k] * x1;
+        xr[2] -= val[k] * x2;
+      }
+    }
+    for (Eigen::Index i = 0; i < ni; ++i) {
+      const double inv = inv_diag[static_cast<std::size_t>(i)];
+      double* xi = &x[static_cast<std::size_t>(3 * i)];
+      xi[0] *= inv;
+      xi[1] *= inv;
+      xi[2] *= inv;
+    }
+    for (Eigen::Index c = ni - 1; c >= 0; --c) {
+      double s0 = x[static_cast<std::size_t>(3 * c)], s1 = x[static_cast<std::size_t>(3 * c + 1)],
+             s2 = x[static_cast<std::size_t>(3 * c + 2)];
+      for (int k = outer[c]; k < outer[c + 1]; ++k) {
+        const int r = inner[k];
+        if (r == c) {
+          continue;
+        }
+        const double* xr = &x[static_cast<std::size_t>(3 * r)];
+        s0 -= val[k] * xr[0];
+        s1 -= val[k] * xr[1];
+        s2 -= val[k] * xr[2];
+      }
+      x[static_cast<std::size_t>(3 * c)] = s0;
+      x[static_cast<std::size_t>(3 * c + 1)] = s1;
+      x[static_cast<std::size_t>(3 * c + 2)] = s2;
+    }
+    d_interior.resize(ni, 3);
+    for (Eigen::Index i = 0; i < ni; ++i) {
+      const auto p = static_cast<std::size_t>(3 * perm[static_cast<std::size_t>(i)]);
+      d_interior(i, 0) = x[p];
+      d_interior(i, 1) = x[p + 1];
+      d_interior(i, 2) = x[p + 2];
+    }
+  }
+
+  /// Skins (and corrects) into ws.posed, fills ws.j and the per-lane reductions. Returns the
+  /// correction frame.
+  rig::VolumeCorrectionFrame pose_into(const rig::Pose& pose, const AuditMode& mode, ModeWorkspace& ws,
+                                       TetLanes& lanes) const {
+    adjust_into(pose, mode, ws.pose);
+    ws.skinner->skin(ws.pose, ws.posed);
     rig::VolumeCorrectionFrame cf;
     if (mode.corrected) {
       const Eigen::Index ns = rest.num_surface_vertices;
       ws.surface = ws.posed.topRows(ns);
       cf = corrector->correct(ws.surface);
-      if (interior_solver && rest.num_interior_vertices() > 0) {
-        const Eigen::MatrixX3d d = ws.surface - ws.posed.topRows(ns);
-        const Eigen::MatrixXd rhs = -(l_is * d);
-        const Eigen::MatrixXd di = interior_solver->solve(rhs);
-        ws.posed.bottomRows(rest.num_interior_vertices()) += di;
+      const Eigen::Index ni = rest.num_interior_vertices();
+      if (ni > 0 && cf.converged) {
+        ws.d_surface = ws.surface - ws.posed.topRows(ns);
+        interior_offset(ws.d_surface, ws.d_interior, ws);
+        ws.posed.bottomRows(ni) += ws.d_interior;
       }
       ws.posed.topRows(ns) = ws.surface;
     }
     const Eigen::Index nt = rest.num_tets();
     ws.j.resize(nt);
-    const double* v = ws.posed.data();
-    const Eigen::Index stride = ws.posed.rows(); // column-major
-    for (Eigen::Index t = 0; t < nt; ++t) {
-      const int a = rest.tets(t, 0), b = rest.tets(t, 1), c = rest.tets(t, 2), d = rest.tets(t, 3);
-      const double ax = v[a], ay = v[a + stride], az = v[a + 2 * stride];
-      const double bx = v[b] - ax, by = v[b + stride] - ay, bz = v[b + 2 * stride] - az;
-      const double cx = v[c] - ax, cy = v[c + stride] - ay, cz = v[c + 2 * stride] - az;
-      const double dx = v[d] - ax, dy = v[d + stride] - ay, dz = v[d + 2 * stride] - az;
-      const double vol = (bx * (cy * dz - cz * dy) + by * (cz * dx - cx * dz) + bz * (cx * dy - cy * dx)) / 6.0;
-      ws.j[t] = vol * inv_rest_volumes[t];
+    TetPassInput in;
+    in.v = ws.posed.data();
+    in.stride = ws.posed.rows(); // column-major
+    for (int k = 0; k < 4; ++k) {
+      in.corner[k] = rest.tets.col(k).data();
     }
+    in.inv_rest = inv_rest_volumes.data();
+    in.rest = rest_volumes.data();
+    in.nt = nt;
+    tet_pass(in, ws.j.data(), lanes);
     return cf;
   }
 
-  /// Exact order statistics of ws.j at ranks round(p·(n − 1)). Counting the values into
-  /// fine bins over [jmin, jmax] finds the bin of each rank; only that bin's values are then
-  /// selected. Bins are a monotone function of J (correctly rounded subtraction and
-  /// multiplication by a positive constant are monotone), so ranks carry over exactly. This
-  /// is about three times cheaper than successive nth_element over the whole frame.
-  static void select_quantiles(ModeWorkspace& ws, double jmin, double jmax, const double* ps, double* qs) {
+  static constexpr int kBins = 4096; // quantile bins (binned selection above 4·kBins tets)
+
+  /// The second pass over J: per-region volumes, the J histogram (all frames) and, when
+  /// `Binned`, each tet's quantile bin over [jmin, jmax] and the bins' counts. Four
+  /// interleaved copies of every accumulator (lane = tet mod 4) break the store-to-load
+  /// chains of consecutive tets hitting the same bin or region; the copies are summed in a
+  /// fixed order, so the result does not depend on threads.
+  template <bool Binned>
+  void scatter_pass(ModeWorkspace& ws, double jmin, double qscale) const {
+    const Eigen::Index nt = rest.num_tets();
+    const std::size_t nr = regions.size();
+    const std::size_t nb = static_cast<std::size_t>(options.histogram_bins);
+    const std::size_t hstride = nb + 2;
+    const double hmin = options.histogram_min, hmax = options.histogram_max;
+    const double hscale = double(nb) / (hmax - hmin);
+    const double* jv = ws.j.data();
+    const double* rv = rest_volumes.data();
+    const int* region = tet_region.data();
+    double* racc = ws.region_volumes.data();
+    std::uint64_t* hist = ws.histogram4.data();
+    std::uint16_t* __restrict bins = Binned ? ws.tet_bin.data() : nullptr;
+    std::uint32_t* __restrict hbins = ws.hist_bin.data();
+    std::uint32_t* counts = Binned ? ws.bin_counts.data() : nullptr;
+    // Bin indices first, in a loop the compiler vectorises (the float-to-int conversions
+    // were a third of this pass); the clamps before the conversions give the same bins as
+    // clamping the converted index.
+    const double hlast = double(nb - 1), qlast = double(kBins - 1);
+    const auto above = static_cast<std::uint32_t>(nb + 1);
+    for (Eigen::Index t = 0; t < nt; ++t) {
+      const double j = jv[t];
+      double x = (j - hmin) * hscale;
+      x = x < 0.0 ? 0.0 : x;
+      x = x > hlast ? hlast : x;
+      std::uint32_t hb = 1u + static_cast<std::uint32_t>(static_cast<int>(x));
+      hb = j < hmin ? 0u : hb;
+      hb = j >= hmax ? above : hb;
+      hbins[t] = hb;
+      if constexpr (Binned) {
+        double q = (j - jmin) * qscale;
+        q = q > qlast ? qlast : q;
+        bins[t] = static_cast<std::uint16_t>(static_cast<int>(q));
+      }
+    }
+    for (Eigen::Index t = 0; t < nt; ++t) {
+      const std::size_t l = static_cast<std::size_t>(t & 3);
+      racc[l * nr + static_cast<std::size_t>(region[t])] += jv[t] * rv[t];
+      ++hist[l * hstride + hbins[t]];
+      if constexpr (Binned) {
+        ++counts[l * kBins + bins[t]];
+      }
+    }
+  }
+
+  /// Exact order statistics of ws.j at ranks round(p·(n − 1)). The values were counted into
+  /// kBins bins over [jmin, jmax] by scatter_pass; the bin of each rank follows from the
+  /// counts, and only that bin's values are then selected. Bins are a monotone function of J
+  /// (correctly rounded subtraction and multiplication by a positive constant are monotone),
+  /// so ranks carry over exactly.
+  static void select_quantiles(ModeWorkspace& ws, bool binned, const double* ps, double* qs) {
     const Eigen::Index nt = ws.j.size();
     const double last = double(nt - 1);
     std::size_t ranks[5];
     for (int i = 0; i < 5; ++i) {
       ranks[i] = static_cast<std::size_t>(std::llround(ps[i] * last));
     }
-    constexpr int kBins = 4096;
-    const double scale = double(kBins) / (jmax - jmin);
-    if (nt < 4 * kBins || !(jmax > jmin) || !std::isfinite(scale)) {
+    if (!binned) {
       ws.sorted.assign(ws.j.data(), ws.j.data() + nt);
       std::size_t from = 0;
       for (int i = 0; i < 5; ++i) {
@@ -249,46 +487,81 @@ struct VolumeAuditor::Impl {
       }
       return;
     }
-    auto bin_of = [&](double j) { return std::min(kBins - 1, static_cast<int>((j - jmin) * scale)); };
-    ws.bin_counts.assign(kBins, 0);
-    const double* jv = ws.j.data();
-    for (Eigen::Index t = 0; t < nt; ++t) {
-      ++ws.bin_counts[static_cast<std::size_t>(bin_of(jv[t]))];
-    }
+    const std::uint32_t* c = ws.bin_counts.data();
+    auto count = [&](int b) {
+      const auto u = static_cast<std::size_t>(b);
+      return std::size_t(c[u]) + c[kBins + u] + c[2 * kBins + u] + c[3 * kBins + u];
+    };
     int target_bin[5];
     std::size_t offset[5];
     std::size_t cum = 0;
     int b = 0;
+    std::size_t cb = count(0);
     for (int i = 0; i < 5; ++i) {
-      while (cum + ws.bin_counts[static_cast<std::size_t>(b)] <= ranks[i]) {
-        cum += ws.bin_counts[static_cast<std::size_t>(b)];
+      while (cum + cb <= ranks[i]) {
+        cum += cb;
         ++b;
+        cb = count(b);
       }
       target_bin[i] = b;
       offset[i] = ranks[i] - cum;
     }
-    // Slots for the distinct target bins (ascending, so at most 5).
-    ws.bin_slot.assign(kBins, -1);
+    // Slots for the distinct target bins (ascending, so at most 5); bin_slot is all −1
+    // between frames.
     int nslots = 0;
     for (int i = 0; i < 5; ++i) {
       if (ws.bin_slot[static_cast<std::size_t>(target_bin[i])] < 0) {
-        ws.bin_slot[static_cast<std::size_t>(target_bin[i])] = nslots++;
+        ws.bin_slot[static_cast<std::size_t>(target_bin[i])] = static_cast<signed char>(nslots++);
       }
     }
     ws.bin_values.resize(static_cast<std::size_t>(nslots));
     for (auto& v : ws.bin_values) {
       v.clear();
     }
+    const double* jv = ws.j.data();
+    const std::uint16_t* bins = ws.tet_bin.data();
+    const signed char* slot = ws.bin_slot.data();
     for (Eigen::Index t = 0; t < nt; ++t) {
-      const int slot = ws.bin_slot[static_cast<std::size_t>(bin_of(jv[t]))];
-      if (slot >= 0) {
-        ws.bin_values[static_cast<std::size_t>(slot)].push_back(jv[t]);
+      const int s = slot[bins[t]];
+      if (s >= 0) {
+        ws.bin_values[static_cast<std::size_t>(s)].push_back(jv[t]);
       }
     }
     for (int i = 0; i < 5; ++i) {
       auto& v = ws.bin_values[static_cast<std::size_t>(ws.bin_slot[static_cast<std::size_t>(target_bin[i])])];
       std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(offset[i]), v.end());
       qs[i] = v[offset[i]];
+    }
+    for (int i = 0; i < 5; ++i) {
+      ws.bin_slot[static_cast<std::size_t>(target_bin[i])] = -1;
+    }
+  }
+
+  /// Sizes a workspace's buffers once (per thread and mode).
+  void init_workspace(const AuditMode& mode, ModeWorkspace& ws) const {
+    ws.skinner = make_skinner(mode);
+    ws.posed.resize(rest.num_vertices(), 3);
+    ws.j.resize(rest.num_tets());
+    ws.region_volumes.assign(4 * regions.size(), 0.0);
+    ws.histogram4.assign(4 * (static_cast<std::size_t>(options.histogram_bins) + 2), 0);
+    ws.hist_bin.resize(static_cast<std::size_t>(rest.num_tets()));
+    if (rest.num_tets() >= 4 * kBins) {
+      ws.tet_bin.resize(static_cast<std::size_t>(rest.num_tets()));
+      ws.bin_counts.assign(4 * kBins, 0);
+      ws.bin_slot.assign(kBins, -1);
+    }
+  }
+
+  /// Adds a workspace's histogram copies (all its frames) into `h`.
+  void fold_histogram(const ModeWorkspace& ws, JHistogram& h) const {
+    const std::size_t nb = h.counts.size();
+    for (std::size_t l = 0; l < 4; ++l) {
+      const std::uint64_t* c = &ws.histogram4[l * (nb + 2)];
+      h.below += c[0];
+      for (std::size_t b = 0; b < nb; ++b) {
+        h.counts[b] += c[1 + b];
+      }
+      h.above += c[nb + 1];
     }
   }
 
@@ -297,48 +570,44 @@ struct VolumeAuditor::Impl {
     FrameAudit fa;
     fa.frame = frame;
     fa.time_s = time_s;
-    const rig::VolumeCorrectionFrame cf = pose_into(pose, mode, ws);
+    TetLanes lanes;
+    const rig::VolumeCorrectionFrame cf = pose_into(pose, mode, ws, lanes);
     fa.correction_alpha_m = cf.converged ? cf.alpha_m : kNaN;
     const Eigen::Index nt = rest.num_tets();
-    ws.region_volumes.assign(regions.size(), 0.0);
-    double total = 0.0;
-    Eigen::Index inverted = 0, worst = 0;
-    double jmin = std::numeric_limits<double>::infinity(), jmax = -jmin;
-    JHistogram& h = ws.histogram;
-    const double hscale = double(h.counts.size()) / (h.max - h.min);
-    for (Eigen::Index t = 0; t < nt; ++t) {
-      const double j = ws.j[t];
-      const double vol = j * rest_volumes[t];
-      total += vol;
-      ws.region_volumes[static_cast<std::size_t>(tet_region[t])] += vol;
-      if (j <= 0.0) {
-        ++inverted;
+    // Lanes combined in a fixed order: the first tet of smallest J (as a serial scan would
+    // find it), the largest J, the count of J ≤ 0 and Σ V_t.
+    const double total = (lanes.total[0] + lanes.total[1]) + (lanes.total[2] + lanes.total[3]);
+    double jmin = lanes.jmin[0], jmax = lanes.jmax[0], worst = lanes.worst[0], inverted = 0.0;
+    for (int l = 0; l < 4; ++l) {
+      if (lanes.jmin[l] < jmin || (lanes.jmin[l] == jmin && lanes.worst[l] < worst)) {
+        jmin = lanes.jmin[l];
+        worst = lanes.worst[l];
       }
-      if (j < jmin) {
-        jmin = j;
-        worst = t;
-      }
-      jmax = std::max(jmax, j);
-      if (j < h.min) {
-        ++h.below;
-      } else if (j >= h.max) {
-        ++h.above;
-      } else {
-        const auto bin = std::min(static_cast<std::size_t>((j - h.min) * hscale), h.counts.size() - 1);
-        ++h.counts[bin];
-      }
+      jmax = jmax < lanes.jmax[l] ? lanes.jmax[l] : jmax;
+      inverted += lanes.inverted[l];
+    }
+    const std::size_t nr = regions.size();
+    std::fill(ws.region_volumes.begin(), ws.region_volumes.end(), 0.0);
+    const double qscale = double(kBins) / (jmax - jmin);
+    const bool binned = nt >= 4 * kBins && jmax > jmin && std::isfinite(qscale);
+    if (binned) {
+      std::fill(ws.bin_counts.begin(), ws.bin_counts.end(), 0u);
+      scatter_pass<true>(ws, jmin, qscale);
+    } else {
+      scatter_pass<false>(ws, jmin, qscale);
     }
     fa.ratio = total / rest_volume;
     fa.surface_ratio = (*meter)(ws.posed) / rest_surface_volume;
-    fa.num_inverted = inverted;
-    fa.worst_tet = worst;
-    fa.region_ratios.resize(regions.size());
-    for (std::size_t r = 0; r < regions.size(); ++r) {
-      fa.region_ratios[r] = ws.region_volumes[r] / region_rest[r];
+    fa.num_inverted = static_cast<Eigen::Index>(inverted);
+    fa.worst_tet = static_cast<Eigen::Index>(worst);
+    fa.region_ratios.resize(nr);
+    const double* racc = ws.region_volumes.data();
+    for (std::size_t r = 0; r < nr; ++r) {
+      fa.region_ratios[r] = ((racc[r] + racc[nr + r]) + (racc[2 * nr + r] + racc[3 * nr + r])) / region_rest[r];
     }
     const double ps[5] = {0.01, 0.05, 0.5, 0.95, 0.99};
     double qs[5];
-    select_quantiles(ws, jmin, jmax, ps, qs);
+    select_quantiles(ws, binned, ps, qs);
     fa.j = {jmin, qs[0], qs[1], qs[2], qs[3], qs[4], jmax};
     for (std::size_t b = 0; b < pose.bones.size(); ++b) {
       const double s = pose.bones[b].stretch;
@@ -476,11 +745,19 @@ VolumeAuditor::VolumeAuditor(const mesh::TetMesh& rest, const rig::Armature& arm
       Eigen::SparseMatrix<double> l(rest.num_vertices(), rest.num_vertices());
       l.setFromTriplets(entries.begin(), entries.end());
       m.l_is = l.bottomLeftCorner(nint, ns);
-      m.interior_solver = std::make_unique<Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>>(
-          l.bottomRightCorner(nint, nint));
-      if (m.interior_solver->info() != Eigen::Success) {
+      const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(l.bottomRightCorner(nint, nint));
+      if (solver.info() != Eigen::Success) {
         throw SolverError(what + ": the interior Laplacian could not be factorised");
       }
+      m.factor_l = solver.matrixL().nestedExpression();
+      m.factor_l.makeCompressed();
+      const Eigen::VectorXd dvec = solver.vectorD();
+      m.inv_diag.resize(static_cast<std::size_t>(nint));
+      for (Eigen::Index i = 0; i < nint; ++i) {
+        m.inv_diag[static_cast<std::size_t>(i)] = 1.0 / dvec[i];
+      }
+      const auto& pi = solver.permutationP().indices();
+      m.perm.assign(pi.data(), pi.data() + pi.size());
     }
   }
 }
@@ -501,7 +778,8 @@ PosedTets VolumeAuditor::pose(const rig::Pose& pose, const AuditMode& mode) cons
   ModeWorkspace ws;
   ws.skinner = m.make_skinner(mode);
   ws.posed.resize(m.rest.num_vertices(), 3);
-  m.pose_into(pose, mode, ws);
+  TetLanes lanes;
+  m.pose_into(pose, mode, ws, lanes);
   PosedTets out;
   out.vertices = std::move(ws.posed);
   out.j = std::move(ws.j);
@@ -567,9 +845,7 @@ VolumeAudit VolumeAuditor::audit(const rig::Animation& animation, const Progress
     try {
       std::vector<ModeWorkspace> ws(nmodes);
       for (std::size_t k = 0; k < nmodes; ++k) {
-        ws[k].skinner = m.make_skinner(o.modes[k]);
-        ws[k].posed.resize(m.rest.num_vertices(), 3);
-        ws[k].histogram = zero;
+        m.init_workspace(o.modes[k], ws[k]);
       }
       while (!stop.load()) {
         const std::size_t begin = next.fetch_add(kChunk);
@@ -595,12 +871,7 @@ VolumeAudit VolumeAuditor::audit(const rig::Animation& animation, const Progress
       }
       std::lock_guard<std::mutex> lock(merge_mutex);
       for (std::size_t k = 0; k < nmodes; ++k) {
-        JHistogram& h = histograms[k];
-        for (std::size_t b = 0; b < h.counts.size(); ++b) {
-          h.counts[b] += ws[k].histogram.counts[b];
-        }
-        h.below += ws[k].histogram.below;
-        h.above += ws[k].histogram.above;
+        m.fold_histogram(ws[k], histograms[k]);
       }
     } catch (...) {
       std::lock_guard<std::mutex> lock(merge_mutex);

@@ -26,6 +26,20 @@ std::string_view trim(std::string_view s) {
   return s.substr(b, e - b);
 }
 
+char detect_csv_separator(std::string_view header) {
+  for (char c : {',', ';', '\t'}) {
+    if (header.find(c) != std::string_view::npos) {
+      return c;
+    }
+  }
+  return ',';
+}
+
+bool is_blank_or_comment(std::string_view line) {
+  const std::string_view t = trim(line);
+  return t.empty() || t[0] == '#';
+}
+
 std::string ascii_lower(std::string_view s) {
   std::string out(s);
   for (char& c : out) {

@@ -29,6 +29,13 @@ std::string excerpt(std::string_view s, std::size_t max_chars = 40);
 /// `bytes` without a leading UTF-8 byte-order mark.
 std::string_view strip_utf8_bom(std::string_view bytes);
 
+/// \brief The field separator of a delimited-text header row: the first of ',', ';', tab
+/// that occurs in it, ',' when none does.
+char detect_csv_separator(std::string_view header);
+
+/// True for a line that is empty or white space, or whose first non-blank byte is '#'.
+bool is_blank_or_comment(std::string_view line);
+
 /// Splits on a single separator character, keeping empty fields.
 std::vector<std::string_view> split(std::string_view s, char sep);
 

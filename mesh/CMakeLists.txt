@@ -25,6 +25,7 @@ artimate_add_library(mesh
     io_stl.cpp
     io_vtk.cpp
     io_vtk_legacy.cpp
+    vtk_detail.cpp
     tetrahedralize.cpp
     tet_measures.cpp
     mri_volume.cpp

@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "mesh/io_formats.h"
+#include "mesh/vtk_detail.h"
 
 #include <vtkCellArray.h>
 #include <vtkExecutive.h>
@@ -23,38 +24,12 @@
 #include <vtkXMLPolyDataWriter.h>
 
 #include <cmath>
-#include <mutex>
 #include <string>
 #include <vector>
 
 namespace artimate::mesh::detail {
 
 namespace {
-
-/// VTK prints errors and warnings to stderr (through vtkLogger) and library code must not
-/// print. Observers would catch the messages of the reader itself, but not those of the
-/// objects it creates (XML elements, decompressors) nor vtkGenericWarningMacro's, so VTK's
-/// global display switch is turned off while a reader or writer runs. The switch is
-/// process-wide, hence the mutex; the previous setting is restored. Failures are detected
-/// from the pipeline's result and explained from the file's structure.
-std::mutex& vtk_display_mutex() {
-  static std::mutex m;
-  return m;
-}
-
-class SilentVtk {
-public:
-  SilentVtk() : lock_(vtk_display_mutex()), previous_(vtkObject::GetGlobalWarningDisplay()) {
-    vtkObject::GlobalWarningDisplayOff();
-  }
-  ~SilentVtk() { vtkObject::SetGlobalWarningDisplay(previous_); }
-  SilentVtk(const SilentVtk&) = delete;
-  SilentVtk& operator=(const SilentVtk&) = delete;
-
-private:
-  std::lock_guard<std::mutex> lock_;
-  int previous_;
-};
 
 ParsedMesh from_polydata(vtkPolyData* data, const std::filesystem::path& file) {
   ParsedMesh parsed;
@@ -121,25 +96,6 @@ ParsedMesh from_polydata(vtkPolyData* data, const std::filesystem::path& file) {
   }
   parsed.mesh = builder.build();
   return parsed;
-}
-
-vtkSmartPointer<vtkPolyData> to_polydata(const SurfaceMesh& mesh) {
-  auto data = vtkSmartPointer<vtkPolyData>::New();
-  vtkNew<vtkPoints> points;
-  points->SetDataTypeToDouble();
-  points->SetNumberOfPoints(mesh.num_vertices());
-  for (Eigen::Index v = 0; v < mesh.num_vertices(); ++v) {
-    points->SetPoint(v, mesh.vertices(v, 0), mesh.vertices(v, 1), mesh.vertices(v, 2));
-  }
-  vtkNew<vtkCellArray> polys;
-  polys->AllocateExact(mesh.num_faces(), 3 * mesh.num_faces());
-  for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
-    const vtkIdType ids[3] = {mesh.faces(f, 0), mesh.faces(f, 1), mesh.faces(f, 2)};
-    polys->InsertNextCell(3, ids);
-  }
-  data->SetPoints(points);
-  data->SetPolys(polys);
-  return data;
 }
 
 } // namespace

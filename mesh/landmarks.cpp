@@ -13,20 +13,6 @@ namespace artimate::mesh {
 
 namespace {
 
-char detect_separator(std::string_view header) {
-  for (char c : {',', ';', '\t'}) {
-    if (header.find(c) != std::string_view::npos) {
-      return c;
-    }
-  }
-  return ',';
-}
-
-bool is_blank_or_comment(std::string_view line) {
-  const std::string_view t = trim(line);
-  return t.empty() || t[0] == '#';
-}
-
 /// Column of one coordinate: set 0 = source, 1 = target; axis 0..2.
 struct CoordColumn {
   int set = -1;
@@ -86,7 +72,7 @@ std::vector<LandmarkPair> parse_landmark_pairs_csv(std::string_view text,
     throw FormatError(file, "no header row: " + expected);
   }
   const auto header_line = static_cast<std::int64_t>(i + 1);
-  const char sep = detect_separator(lines[i]);
+  const char sep = detect_csv_separator(lines[i]);
   const auto header = split(lines[i], sep);
   int col_name = -1;
   int col_weight = -1;

@@ -6,6 +6,7 @@
 #include "core/file_io.h"
 #include "core/text.h"
 #include "mesh/measures.h"
+#include "mesh/vtk_detail.h"
 
 #include <vtkCellArray.h>
 #include <vtkDICOMImageReader.h>
@@ -40,7 +41,6 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
-#include <mutex>
 #include <numeric>
 #include <set>
 #include <sstream>
@@ -55,37 +55,13 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-/// VTK prints its errors and warnings to stderr and library code must not print: the global
-/// display switch is off while VTK runs (process-wide, hence the mutex). Failures are found
-/// from the pipeline's result and the file's structure and explained in the exception.
-class SilentVtk {
-public:
-  SilentVtk() : lock_(mutex()), previous_(vtkObject::GetGlobalWarningDisplay()) {
-    vtkObject::GlobalWarningDisplayOff();
-  }
-  ~SilentVtk() { vtkObject::SetGlobalWarningDisplay(previous_); }
-  SilentVtk(const SilentVtk&) = delete;
-  SilentVtk& operator=(const SilentVtk&) = delete;
-
-private:
-  static std::mutex& mutex() {
-    static std::mutex m;
-    return m;
-  }
-  std::lock_guard<std::mutex> lock_;
-  int previous_;
-};
+using detail::SilentVtk;
+using detail::to_polydata;
 
 std::string format_g(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.6g", v);
   return buf;
-}
-
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return s;
 }
 
 bool ends_with(const std::string& s, const std::string& suffix) {
@@ -388,25 +364,6 @@ SurfaceMesh from_polydata(vtkPolyData* data, const std::string& name) {
   return m;
 }
 
-vtkSmartPointer<vtkPolyData> to_polydata(const SurfaceMesh& mesh) {
-  auto data = vtkSmartPointer<vtkPolyData>::New();
-  vtkNew<vtkPoints> points;
-  points->SetDataTypeToDouble();
-  points->SetNumberOfPoints(mesh.num_vertices());
-  for (Eigen::Index v = 0; v < mesh.num_vertices(); ++v) {
-    points->SetPoint(v, mesh.vertices(v, 0), mesh.vertices(v, 1), mesh.vertices(v, 2));
-  }
-  vtkNew<vtkCellArray> polys;
-  polys->AllocateExact(mesh.num_faces(), 3 * mesh.num_faces());
-  for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
-    const vtkIdType ids[3] = {mesh.faces(f, 0), mesh.faces(f, 1), mesh.faces(f, 2)};
-    polys->InsertNextCell(3, ids);
-  }
-  data->SetPoints(points);
-  data->SetPolys(polys);
-  return data;
-}
-
 /// Keeps the given faces and the vertices they use (in their original order).
 SurfaceMesh subset(const SurfaceMesh& mesh, const std::vector<Eigen::Index>& faces) {
   std::vector<int> remap(static_cast<std::size_t>(mesh.num_vertices()), -1);
@@ -636,7 +593,7 @@ VolumeFormat volume_format_from_path(const std::filesystem::path& path) {
   if (std::filesystem::is_directory(path, ec)) {
     return VolumeFormat::dicom;
   }
-  const std::string name = lower(path.filename().string());
+  const std::string name = ascii_lower(path.filename().string());
   for (const char* ext : {".nii", ".nii.gz", ".hdr", ".img", ".hdr.gz", ".img.gz"}) {
     if (ends_with(name, ext)) {
       return VolumeFormat::nifti;

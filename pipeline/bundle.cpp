@@ -8,8 +8,12 @@
 #include "rig/gltf.h"
 #include "viz/vtk_series.h"
 
+#include <algorithm>
+#include <atomic>
 #include <cstdio>
+#include <exception>
 #include <set>
+#include <thread>
 
 namespace artimate::pipeline {
 
@@ -95,18 +99,6 @@ std::vector<std::string> write_vtk_series(const rig::SkinnedModel& model,
     stems.push_back(stem);
   }
 
-  rig::SkinningOptions so;
-  so.method = options.skinning;
-  std::vector<std::optional<rig::Skinner>> skinners;
-  for (std::size_t i = 0; i < model.parts.size(); ++i) {
-    if (model.weights[i]) {
-      skinners.emplace_back(std::in_place, model.armature, *model.weights[i],
-                            model.parts[i].vertices, so);
-    } else {
-      skinners.emplace_back(std::nullopt);
-    }
-  }
-
   std::optional<compare::ShapeReference> shape;
   if (options.tongue_part >= 0 && options.tongue_part < static_cast<int>(model.parts.size())) {
     compare::ShapeOptions so;
@@ -114,51 +106,136 @@ std::vector<std::string> write_vtk_series(const rig::SkinnedModel& model,
     shape.emplace(model.parts[static_cast<std::size_t>(options.tongue_part)], so);
   }
 
-  viz::VtkWriteOptions wo;
-  wo.scale = 1000.0;
-  wo.unit = "mm";
-  wo.write_time = true;
+  // The file list and the .pvd follow from the options alone (frame-major, parts in order),
+  // so the frames can be written in any order, on several threads.
+  const std::size_t P = model.parts.size();
+  auto is_shared = [&](std::size_t i) {
+    return options.share_static_parts && !model.weights[i] && !options.frames.empty();
+  };
   std::vector<std::string> files;
   std::vector<viz::PvdEntry> entries;
-  std::vector<Eigen::MatrixX3d> posed(model.parts.size());
+  for (std::size_t i = 0; i < P; ++i) {
+    if (is_shared(i)) {
+      files.push_back(stems[i] + ".vtp");
+    }
+  }
   for (const std::int64_t f : options.frames) {
-    const auto fi = static_cast<std::size_t>(f);
-    wo.time_s = options.frame_times_s[fi];
-    for (std::size_t i = 0; i < model.parts.size(); ++i) {
-      const mesh::SurfaceMesh& part = model.parts[i];
-      if (skinners[i]) {
-        skinners[i]->skin(model.animation.frames[fi], posed[i]);
-      } else {
-        posed[i] = part.vertices;
+    for (std::size_t i = 0; i < P; ++i) {
+      const std::string file = is_shared(i) ? stems[i] + ".vtp" : frame_file(stems[i], f);
+      if (!is_shared(i)) {
+        files.push_back(file);
       }
-      const Eigen::MatrixX3d d = posed[i] - part.vertices;
-      std::vector<viz::DataArray> point_data;
-      const bool is_tongue = shape && static_cast<int>(i) == options.tongue_part;
-      if (is_tongue) {
-        // displacement_mm comes with the shape measures, computed the same way.
-        point_data = tongue_shape_arrays(*shape, posed[i]);
+      entries.push_back({options.frame_times_s[static_cast<std::size_t>(f)], static_cast<int>(i),
+                         model.parts[i].name, file});
+    }
+  }
+
+  // One worker per core (at most options.threads): Skinner keeps per-pose state, so each
+  // worker has its own; the shape reference is shared read-only.
+  rig::SkinningOptions skin_options;
+  skin_options.method = options.skinning;
+  unsigned workers = options.threads > 0 ? static_cast<unsigned>(options.threads)
+                                         : std::max(1u, std::thread::hardware_concurrency());
+  workers = static_cast<unsigned>(
+      std::min<std::size_t>(workers, std::max<std::size_t>(1, options.frames.size())));
+  std::vector<std::vector<std::optional<rig::Skinner>>> skinners(workers);
+  for (auto& per_worker : skinners) {
+    for (std::size_t i = 0; i < P; ++i) {
+      if (model.weights[i]) {
+        per_worker.emplace_back(std::in_place, model.armature, *model.weights[i],
+                                model.parts[i].vertices, skin_options);
       } else {
-        viz::DataArray distance{"displacement_mm", 1, {}, false};
-        distance.values.resize(static_cast<std::size_t>(d.rows()));
-        for (Eigen::Index v = 0; v < d.rows(); ++v) {
-          distance.values[static_cast<std::size_t>(v)] = d.row(v).norm() * 1e3;
+        per_worker.emplace_back(std::nullopt);
+      }
+    }
+  }
+
+  viz::VtkWriteOptions base;
+  base.scale = 1000.0;
+  base.unit = "mm";
+  base.write_time = true;
+  base.float32 = options.float32;
+  base.int32_ids = options.float32;
+
+  // Writes part i posed as `posed` into `file`; `time` nullopt for a shared static part.
+  auto write_part = [&](std::size_t i, Eigen::MatrixX3d& posed, std::int64_t f,
+                        const std::string& file, bool with_time) {
+    const mesh::SurfaceMesh& part = model.parts[i];
+    if (options.adjust_posed) {
+      options.adjust_posed(i, f, posed);
+    }
+    const Eigen::MatrixX3d d = posed - part.vertices;
+    std::vector<viz::DataArray> point_data;
+    const bool is_tongue = shape && static_cast<int>(i) == options.tongue_part;
+    if (is_tongue) {
+      // displacement_mm comes with the shape measures, computed the same way.
+      point_data = tongue_shape_arrays(*shape, posed);
+      viz::DataArray vec{"displacement_vector_mm", 3, {}, false};
+      vec.values.reserve(static_cast<std::size_t>(3 * d.rows()));
+      for (Eigen::Index v = 0; v < d.rows(); ++v) {
+        for (int c = 0; c < 3; ++c) {
+          vec.values.push_back(d(v, c) * 1e3);
         }
-        point_data.push_back(std::move(distance));
       }
-      if (is_tongue) {
-        viz::DataArray vec{"displacement_vector_mm", 3, {}, false};
-        vec.values.reserve(static_cast<std::size_t>(3 * d.rows()));
-        for (Eigen::Index v = 0; v < d.rows(); ++v) {
-          for (int c = 0; c < 3; ++c) {
-            vec.values.push_back(d(v, c) * 1e3);
+      point_data.push_back(std::move(vec));
+    } else {
+      viz::DataArray distance{"displacement_mm", 1, {}, false};
+      distance.values.resize(static_cast<std::size_t>(d.rows()));
+      for (Eigen::Index v = 0; v < d.rows(); ++v) {
+        distance.values[static_cast<std::size_t>(v)] = d.row(v).norm() * 1e3;
+      }
+      point_data.push_back(std::move(distance));
+    }
+    viz::VtkWriteOptions wo = base;
+    wo.write_time = with_time;
+    wo.time_s = options.frame_times_s[static_cast<std::size_t>(f)];
+    viz::write_vtp(dir / file, posed, part.faces, point_data, {}, wo);
+  };
+
+  for (std::size_t i = 0; i < P; ++i) {
+    if (is_shared(i)) {
+      Eigen::MatrixX3d posed = model.parts[i].vertices;
+      write_part(i, posed, options.frames.front(), stems[i] + ".vtp", false);
+    }
+  }
+
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::vector<std::exception_ptr> errors(workers);
+  auto work = [&](unsigned w) {
+    try {
+      std::vector<Eigen::MatrixX3d> posed(P);
+      for (std::size_t k = next++; k < options.frames.size() && !failed; k = next++) {
+        const std::int64_t f = options.frames[k];
+        const auto fi = static_cast<std::size_t>(f);
+        for (std::size_t i = 0; i < P; ++i) {
+          if (is_shared(i)) {
+            continue;
           }
+          if (skinners[w][i]) {
+            skinners[w][i]->skin(model.animation.frames[fi], posed[i]);
+          } else {
+            posed[i] = model.parts[i].vertices;
+          }
+          write_part(i, posed[i], f, frame_file(stems[i], f), true);
         }
-        point_data.push_back(std::move(vec));
       }
-      const std::string file = frame_file(stems[i], f);
-      viz::write_vtp(dir / file, posed[i], part.faces, point_data, {}, wo);
-      files.push_back(file);
-      entries.push_back({options.frame_times_s[fi], static_cast<int>(i), part.name, file});
+    } catch (...) {
+      errors[w] = std::current_exception();
+      failed = true;
+    }
+  };
+  std::vector<std::thread> threads;
+  for (unsigned w = 1; w < workers; ++w) {
+    threads.emplace_back(work, w);
+  }
+  work(0);
+  for (std::thread& t : threads) {
+    t.join();
+  }
+  for (const std::exception_ptr& e : errors) {
+    if (e) {
+      std::rethrow_exception(e);
     }
   }
   viz::write_pvd(dir / "model.pvd", entries);

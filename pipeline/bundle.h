@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -26,6 +27,18 @@ struct VtkSeriesOptions {
   std::vector<double> frame_times_s;  ///< per output frame (all frames), seconds
   rig::SkinningMethod skinning = rig::SkinningMethod::lbs; ///< how the parts are posed
   int tongue_part = -1;               ///< the part that gets the tongue's shape arrays; −1 none
+  /// Called with (part, output frame, posed vertices) after a part is posed and before its
+  /// arrays are computed, e.g. the tongue's volume correction; it must be safe to call
+  /// concurrently for different frames. Empty = the skinned vertices as they are.
+  std::function<void(std::size_t, std::int64_t, Eigen::MatrixX3d&)> adjust_posed;
+  /// Write a part without weights (a fixed part: it never moves) once, as `<part>.vtp`
+  /// without TimeValue, and reference that file from every timestep of model.pvd (valid
+  /// ParaView usage); adjust_posed is then called once for it, with the first frame.
+  bool share_static_parts = false;
+  /// Float32 positions and point arrays, Int32 connectivity (viz::VtkWriteOptions::float32):
+  /// about half the bytes; positions within 1e-5 mm of a 100 mm model.
+  bool float32 = true;
+  int threads = 0; ///< frames written in parallel by this many threads; 0 = one per core
 };
 
 /// \brief Everything a bundle holds, in memory.

@@ -23,12 +23,14 @@
 #include "rig/armature.h"
 #include "rig/seeds.h"
 #include "rig/skinning.h"
+#include "rig/volume_correction.h"
 #include "rig/weights.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
+#include <memory>
 #include <random>
 #include <sstream>
 
@@ -187,6 +189,53 @@ nlohmann::json smooth_targets(ik::CoilTargets& targets, const std::vector<std::s
           {"short_runs", smoothed.short_runs.size()}};
 }
 
+/// Per-recording statistics of the volume correction.
+struct VolumeCorrectionStats {
+  double max_abs_alpha_mm = 0.0;
+  double max_vertex_displacement_mm = 0.0;
+  double max_coil_displacement_mm = 0.0;
+  std::int64_t frames = 0;
+  std::int64_t frames_not_converged = 0;
+  double before_min = std::numeric_limits<double>::infinity();
+  double before_max = -std::numeric_limits<double>::infinity();
+  double after_min = std::numeric_limits<double>::infinity();
+  double after_max = -std::numeric_limits<double>::infinity();
+
+  void add(const rig::VolumeCorrectionFrame& f) {
+    ++frames;
+    frames_not_converged += f.converged ? 0 : 1;
+    if (f.converged) {
+      max_abs_alpha_mm = std::max(max_abs_alpha_mm, std::abs(f.alpha_m) * 1e3);
+    }
+    max_vertex_displacement_mm = std::max(max_vertex_displacement_mm, f.max_vertex_displacement_mm);
+    max_coil_displacement_mm = std::max(max_coil_displacement_mm, f.max_coil_displacement_mm);
+    before_min = std::min(before_min, f.ratio_before);
+    before_max = std::max(before_max, f.ratio_before);
+    after_min = std::min(after_min, f.ratio_after);
+    after_max = std::max(after_max, f.ratio_after);
+  }
+  nlohmann::json to_json() const {
+    return {{"max_abs_alpha_mm", max_abs_alpha_mm},
+            {"max_vertex_displacement_mm", max_vertex_displacement_mm},
+            {"max_coil_displacement_mm", max_coil_displacement_mm},
+            {"frames", frames},
+            {"frames_not_converged", frames_not_converged},
+            {"ratio_before", {{"min", before_min}, {"max", before_max}}},
+            {"ratio_after", {{"min", after_min}, {"max", after_max}}}};
+  }
+};
+
+/// The columns `cols` of frame-major trajectories.
+Trajectories select_columns(const Trajectories& t, const std::vector<std::size_t>& cols) {
+  Trajectories out(t.size());
+  for (std::size_t f = 0; f < t.size(); ++f) {
+    for (const std::size_t c : cols) {
+      out[f].push_back(t[f][c]);
+    }
+  }
+  return out;
+}
+
 } // namespace
 
 rig::SkinningMethod parse_skinning_method(const std::string& name, const std::string& where) {
@@ -277,7 +326,9 @@ Production produce(const Config& config, const ProgressCallback& progress) {
   }
 
   // Coil for each armature node (same name unless mapped), and the jaw coil.
-  std::vector<std::string> nodes, coils;
+  // Fixed nodes that have a coil cannot move, so their coil is no IK target: it is kept as
+  // a "fixed" column whose virtual coil is compared with the measured coil.
+  std::vector<std::string> nodes, coils, fixed_nodes, fixed_coils;
   for (const auto& node : graph.nodes) {
     const auto it = config.node_coils.find(node.name);
     const std::string coil = it == config.node_coils.end() ? node.name : it->second;
@@ -297,9 +348,13 @@ Production produce(const Config& config, const ProgressCallback& progress) {
                        node.name + " (" + config.armature.string() + "); channels: " + list +
                        " — map it under [ema.node_coils] in " + cfg);
     }
-    nodes.push_back(node.name);
-    coils.push_back(coil);
+    (node.is_fixed ? fixed_nodes : nodes).push_back(node.name);
+    (node.is_fixed ? fixed_coils : coils).push_back(coil);
   }
+  // Column order of every trajectory: the IK nodes, then the fixed nodes, then the jaw.
+  std::vector<std::string> col_nodes = nodes, col_coils = coils;
+  col_nodes.insert(col_nodes.end(), fixed_nodes.begin(), fixed_nodes.end());
+  col_coils.insert(col_coils.end(), fixed_coils.begin(), fixed_coils.end());
   std::string jaw_seed_name;
   if (!config.jaw_coil.empty()) {
     recording.channel_index(config.jaw_coil); // throws naming the channels
@@ -316,7 +371,7 @@ Production produce(const Config& config, const ProgressCallback& progress) {
   ema::CoilRoles roles;
   roles.reference = config.reference_coils;
   roles.jaw = config.jaw_coil;
-  roles.tongue = coils;
+  roles.tongue = col_coils;
   roles.validate(recording);
 
   // ---- preprocessing ----------------------------------------------------------------
@@ -407,9 +462,9 @@ Production produce(const Config& config, const ProgressCallback& progress) {
   report(progress, "targets", 0.2);
   auto coil_trajectories = [&](const ema::Recording& rec) {
     ik::CoilTrajectories t;
-    t.nodes = nodes;
+    t.nodes = col_nodes;
     std::vector<int> idx;
-    for (const auto& c : coils) {
+    for (const auto& c : col_coils) {
       idx.push_back(rec.channel_index(c));
     }
     if (!jaw_seed_name.empty()) {
@@ -434,7 +489,17 @@ Production produce(const Config& config, const ProgressCallback& progress) {
   ik::CoilTargets targets = ik::targets_from_coils(coil_trajectories(processed), seeds, to);
   nlohmann::json target_smoothing;
   if (config.target_smooth_hz > 0.0) {
-    target_smoothing = smooth_targets(targets, nodes, rate, config.target_smooth_hz);
+    target_smoothing = smooth_targets(targets, col_nodes, rate, config.target_smooth_hz);
+  }
+  // The IK sees the targets of the nodes it can move only.
+  std::vector<std::vector<ik::Target>> ik_frames = targets.frames;
+  for (auto& frame : ik_frames) {
+    frame.erase(std::remove_if(frame.begin(), frame.end(),
+                               [&](const ik::Target& t) {
+                                 return std::find(fixed_nodes.begin(), fixed_nodes.end(),
+                                                  t.node) != fixed_nodes.end();
+                               }),
+                frame.end());
   }
   const ik::CoilTargets measured_targets =
       ik::targets_from_coils(coil_trajectories(measured), seeds, to);
@@ -480,12 +545,12 @@ Production produce(const Config& config, const ProgressCallback& progress) {
   // Virtual coils: the seeds carried by the skinning. Each seed takes the weights of the
   // nearest tongue surface point (interpolated from its triangle's vertices), so a seed just
   // below the surface moves with the surface around it and sits exactly on its seed at rest.
-  Eigen::MatrixX3d seed_rest(static_cast<Eigen::Index>(nodes.size()), 3);
+  Eigen::MatrixX3d seed_rest(static_cast<Eigen::Index>(col_nodes.size()), 3);
   rig::SkinWeights seed_weights;
   seed_weights.num_bones = heat.weights.num_bones;
-  for (std::size_t k = 0; k < nodes.size(); ++k) {
+  for (std::size_t k = 0; k < col_nodes.size(); ++k) {
     const auto it = std::find_if(seeds.begin(), seeds.end(),
-                                 [&](const mesh::Landmark& l) { return l.name == nodes[k]; });
+                                 [&](const mesh::Landmark& l) { return l.name == col_nodes[k]; });
     seed_rest.row(static_cast<Eigen::Index>(k)) = it->position.transpose();
     const SurfacePoint sp = closest_surface_point(tongue, it->position);
     std::map<int, double> blend;
@@ -515,7 +580,7 @@ Production produce(const Config& config, const ProgressCallback& progress) {
   }
   rig::Skinner seed_skinner(armature, seed_weights, seed_rest, skin_options);
   Eigen::MatrixX3d seed_posed(seed_rest.rows(), 3);
-  std::vector<std::string> vc_names = nodes;
+  std::vector<std::string> vc_names = col_nodes;
   if (!jaw_seed_name.empty()) {
     vc_names.push_back(jaw_seed_name);
   }
@@ -528,6 +593,31 @@ Production produce(const Config& config, const ProgressCallback& progress) {
 
   const compare::VolumeMeter volume_of(tongue);
   const double v0 = volume_of(tongue.vertices);
+
+  // Volume correction (rig/volume_correction.h), anchored at the virtual coils at rest. The
+  // offset runs along the skinned rest morph target, skin(rest + D) − skin(rest): under LBS
+  // that is exactly what a glTF morph target D with weight α gives, so model.glb replays the
+  // corrected tongue. With DQS analysis the exported α is solved again under LBS.
+  std::optional<rig::VolumeCorrector> corrector;
+  std::optional<rig::Skinner> morph_skinner, lbs_skinner, lbs_morph_skinner;
+  std::vector<double> analysis_alpha, export_alpha;
+  VolumeCorrectionStats vcs_analysis, vcs_export;
+  std::vector<std::vector<Eigen::Vector3d>> uncorrected_virtual_coils;
+  if (config.volume_correction) {
+    corrector.emplace(tongue, seed_rest);
+    const Eigen::MatrixX3d morphed_rest = tongue.vertices + corrector->rest_morph_target();
+    morph_skinner.emplace(armature, heat.weights, morphed_rest, skin_options);
+    if (analysis_skinning != rig::SkinningMethod::lbs) {
+      rig::SkinningOptions lbs_options;
+      lbs_options.method = rig::SkinningMethod::lbs;
+      lbs_skinner.emplace(armature, heat.weights, tongue.vertices, lbs_options);
+      lbs_morph_skinner.emplace(armature, heat.weights, morphed_rest, lbs_options);
+    }
+    analysis_alpha.assign(static_cast<std::size_t>(F), 0.0);
+    export_alpha.assign(static_cast<std::size_t>(F), 0.0);
+    uncorrected_virtual_coils.resize(static_cast<std::size_t>(F));
+  }
+  Eigen::MatrixX3d posed_morph, directions, anchor_shift, lbs_posed, lbs_posed_morph, lbs_shift;
   std::vector<double> volumes(static_cast<std::size_t>(F));
   std::vector<std::vector<Eigen::Vector3d>> virtual_coils(static_cast<std::size_t>(F));
   std::vector<std::vector<Eigen::Vector3d>> target_positions(static_cast<std::size_t>(F));
@@ -542,13 +632,30 @@ Production produce(const Config& config, const ProgressCallback& progress) {
   for (std::int64_t f = 0; f < F; ++f) {
     const auto fi = static_cast<std::size_t>(f);
     const RigidTransform jaw = targets.has_jaw ? targets.jaw[fi] : RigidTransform::identity();
-    const ik::SolveResult solved = solver.solve(targets.frames[fi], jaw);
+    const ik::SolveResult solved = solver.solve(ik_frames[fi], jaw);
     iterations_sum += solved.iterations;
     max_iterations = std::max(max_iterations, solved.iterations);
     frames_not_converged += solved.converged ? 0 : 1;
     rig::Pose pose = solved.pose;
     pose.jaw = jaw;
     skinner.skin(pose, posed);
+    if (corrector) {
+      morph_skinner->skin(pose, posed_morph);
+      directions = posed_morph - posed;
+      const rig::VolumeCorrectionFrame fr = corrector->correct_along(posed, directions, anchor_shift);
+      vcs_analysis.add(fr);
+      analysis_alpha[fi] = fr.converged ? fr.alpha_m : 0.0;
+      if (lbs_skinner) {
+        lbs_skinner->skin(pose, lbs_posed);
+        lbs_morph_skinner->skin(pose, lbs_posed_morph);
+        directions = lbs_posed_morph - lbs_posed;
+        const rig::VolumeCorrectionFrame fe = corrector->correct_along(lbs_posed, directions, lbs_shift);
+        vcs_export.add(fe);
+        export_alpha[fi] = fe.converged ? fe.alpha_m : 0.0;
+      } else {
+        export_alpha[fi] = analysis_alpha[fi];
+      }
+    }
     volumes[fi] = volume_of(posed);
 
     auto& vc = virtual_coils[fi];
@@ -558,10 +665,21 @@ Production produce(const Config& config, const ProgressCallback& progress) {
     tp.assign(vc_names.size(), Eigen::Vector3d::Constant(kNaN));
     mp.assign(vc_names.size(), Eigen::Vector3d::Constant(kNaN));
     seed_skinner.skin(pose, seed_posed);
+    if (corrector) {
+      // The virtual coils ride the corrected surface (their closest points' displacement).
+      auto& uc = uncorrected_virtual_coils[fi];
+      for (Eigen::Index k = 0; k < seed_posed.rows(); ++k) {
+        uc.push_back(seed_posed.row(k).transpose());
+      }
+      seed_posed += anchor_shift;
+    }
     for (Eigen::Index k = 0; k < seed_posed.rows(); ++k) {
       vc.push_back(seed_posed.row(k).transpose());
     }
     if (!jaw_seed_name.empty()) {
+      if (corrector) {
+        uncorrected_virtual_coils[fi].push_back(jaw.apply(jaw_seed));
+      }
       vc.push_back(jaw.apply(jaw_seed));
       tp.back() = jaw.apply(jaw_seed);
       if (measured_targets.has_jaw) {
@@ -569,14 +687,14 @@ Production produce(const Config& config, const ProgressCallback& progress) {
       }
     }
     for (const ik::Target& t : targets.frames[fi]) {
-      const auto k = std::find(nodes.begin(), nodes.end(), t.node) - nodes.begin();
-      if (k < static_cast<std::ptrdiff_t>(nodes.size())) {
+      const auto k = std::find(col_nodes.begin(), col_nodes.end(), t.node) - col_nodes.begin();
+      if (k < static_cast<std::ptrdiff_t>(col_nodes.size())) {
         tp[static_cast<std::size_t>(k)] = t.position;
       }
     }
     for (const ik::Target& t : measured_targets.frames[fi]) {
-      const auto k = std::find(nodes.begin(), nodes.end(), t.node) - nodes.begin();
-      if (k < static_cast<std::ptrdiff_t>(nodes.size())) {
+      const auto k = std::find(col_nodes.begin(), col_nodes.end(), t.node) - col_nodes.begin();
+      if (k < static_cast<std::ptrdiff_t>(col_nodes.size())) {
         mp[static_cast<std::size_t>(k)] = t.position;
       }
     }
@@ -601,16 +719,39 @@ Production produce(const Config& config, const ProgressCallback& progress) {
     segmentation = ema::read_segmentation(config.segmentation);
   }
   const compare::FrameTiming timing{rate, animation.start_time_s};
-  auto fidelity = [&](const std::vector<std::vector<Eigen::Vector3d>>& ref) {
+  // Driven columns (IK nodes and the jaw) and fixed columns are compared separately: a
+  // fixed node's coil is no target, its virtual coil is only compared with the coil.
+  std::vector<std::size_t> driven_cols, fixed_cols;
+  std::vector<std::string> driven_names, fixed_names;
+  for (std::size_t c = 0; c < vc_names.size(); ++c) {
+    const bool is_fixed = c >= nodes.size() && c < col_nodes.size();
+    (is_fixed ? fixed_cols : driven_cols).push_back(c);
+    (is_fixed ? fixed_names : driven_names).push_back(vc_names[c]);
+  }
+  auto fidelity = [&](const std::vector<std::string>& names, const Trajectories& ref,
+                      const Trajectories& virt) {
     if (segmentation && !segmentation->tiers.empty()) {
-      return compare::compare_trajectories(vc_names, ref, virtual_coils, timing,
-                                           segmentation->tiers[0]);
+      return compare::compare_trajectories(names, ref, virt, timing, segmentation->tiers[0]);
     }
-    return compare::compare_trajectories(vc_names, ref, virtual_coils, timing);
+    return compare::compare_trajectories(names, ref, virt, timing);
   };
+  const Trajectories driven_virtual = select_columns(virtual_coils, driven_cols);
   compare::ValidationReport validation;
-  validation.virtual_vs_targets = fidelity(target_positions);
-  validation.virtual_vs_coils = fidelity(measured_positions);
+  validation.virtual_vs_targets =
+      fidelity(driven_names, select_columns(target_positions, driven_cols), driven_virtual);
+  validation.virtual_vs_coils =
+      fidelity(driven_names, select_columns(measured_positions, driven_cols), driven_virtual);
+  std::optional<compare::TrajectoryComparison> fixed_vs_coils;
+  if (!fixed_cols.empty()) {
+    fixed_vs_coils = fidelity(fixed_names, select_columns(measured_positions, fixed_cols),
+                              select_columns(virtual_coils, fixed_cols));
+  }
+  std::optional<compare::TrajectoryComparison> uncorrected_vs_targets;
+  if (corrector) {
+    uncorrected_vs_targets =
+        fidelity(driven_names, select_columns(target_positions, driven_cols),
+                 select_columns(uncorrected_virtual_coils, driven_cols));
+  }
   validation.ik_residuals = compare::ik_residual_stats(nodes, residuals, reached);
   validation.tongue_volume = compare::volume_series_stats(v0, volumes);
 
@@ -646,11 +787,38 @@ Production produce(const Config& config, const ProgressCallback& progress) {
   result.tongue_part = skinned_part;
   result.skinning = analysis_skinning;
   result.coil_names = vc_names;
-  result.coil_channels = coils;
+  result.coil_channels = col_coils;
   if (!jaw_seed_name.empty()) {
     result.coil_channels.push_back(config.jaw_coil);
   }
   result.num_tongue_coils = nodes.size();
+  result.num_fixed_coils = fixed_nodes.size();
+  for (std::size_t k = 0; k < fixed_coils.size(); ++k) {
+    result.coil_channels[nodes.size() + k] = fixed_coils[k];
+  }
+  if (corrector) {
+    result.volume_corrected = true;
+    result.volume_correction_alpha_m = analysis_alpha;
+    result.volume_correction_morph = corrector->rest_morph_target();
+    // Two targets, ±s·D, with weights in [0, 1] (α⁺/s and α⁻/s, s the largest |α|): engines
+    // and Blender's importer clamp shape-key weights to [0, 1], so one target with weight α
+    // would lose every deflating frame. Their sum is α·D, linear between keyframes as α.
+    double scale = 0.0;
+    for (const double a : export_alpha) {
+      scale = std::max(scale, std::abs(a));
+    }
+    scale = scale > 0.0 ? scale : 1e-3;
+    for (const double sign : {1.0, -1.0}) {
+      rig::SkinnedModel::MorphTarget mt;
+      mt.name = sign > 0 ? "volume_correction_inflate" : "volume_correction_deflate";
+      mt.part = skinned_part;
+      mt.displacements = (sign * scale) * corrector->rest_morph_target();
+      for (const double a : export_alpha) {
+        mt.weights.push_back(std::max(0.0, sign * a) / scale);
+      }
+      result.model.morph_targets.push_back(std::move(mt));
+    }
+  }
   result.coils = std::move(measured_positions);
   result.targets = std::move(target_positions);
   result.virtual_coils = std::move(virtual_coils);
@@ -688,6 +856,10 @@ Production produce(const Config& config, const ProgressCallback& progress) {
   for (std::size_t k = 0; k < nodes.size(); ++k) {
     coils_json.push_back({{"coil", coils[k]}, {"node", nodes[k]}, {"role", "tongue"}});
   }
+  for (std::size_t k = 0; k < fixed_nodes.size(); ++k) {
+    coils_json.push_back({{"coil", fixed_coils[k]}, {"node", fixed_nodes[k]},
+                          {"role", "fixed (not driven)"}});
+  }
   if (!jaw_seed_name.empty()) {
     coils_json.push_back({{"coil", config.jaw_coil}, {"node", jaw_seed_name}, {"role", "jaw"}});
   }
@@ -703,12 +875,16 @@ Production produce(const Config& config, const ProgressCallback& progress) {
   }
   // Which skinning each output used: COLLADA and glTF define LBS only, so the exports are
   // LBS whatever the configuration says; the analysis outputs follow output.skinning.
-  const nlohmann::json skinning_json = {{"exports", "lbs"},
-                                        {"model.dae", "lbs"},
-                                        {"model.glb", "lbs"},
-                                        {"virtual_coils", method},
-                                        {"tongue_volume", method},
-                                        {"vtk", config.vtk ? nlohmann::json(method) : nlohmann::json()}};
+  // With the volume correction, the analysis outputs and model.glb (a morph target) carry
+  // it; model.dae does not (no morph controller is written).
+  const std::string analysis = corrector ? method + ", volume-corrected" : method;
+  const nlohmann::json skinning_json = {
+      {"exports", "lbs"},
+      {"model.dae", corrector ? "lbs, uncorrected" : "lbs"},
+      {"model.glb", corrector ? "lbs, volume-corrected (morph targets volume_correction_inflate/deflate)" : "lbs"},
+      {"virtual_coils", analysis},
+      {"tongue_volume", analysis},
+      {"vtk", config.vtk ? nlohmann::json(analysis) : nlohmann::json()}};
   result.manifest = {{"format", "artimate-bundle"},
                      {"format_version", 1},
                      {"name", config.name},
@@ -737,6 +913,7 @@ Production produce(const Config& config, const ProgressCallback& progress) {
                        {"reference_frame", config.reference_frame},
                        {"fit_layout", config.fit_layout},
                        {"volume_preserving", config.volume_preserving},
+                       {"volume_correction", config.volume_correction},
                        {"skinning", method},
                        {"vtk", config.vtk},
                        {"vtk_every", config.vtk_every},
@@ -753,6 +930,40 @@ Production produce(const Config& config, const ProgressCallback& progress) {
   result.report["weights"] = {
       {"vertices_without_visible_bone", heat.num_vertices_without_visible_bone},
       {"fallback_components", heat.num_fallback_components}};
+  if (fixed_vs_coils) {
+    result.report["fixed"] = {
+        {"note", "fixed armature nodes with a coil: not IK targets (a fixed node cannot move); "
+                 "their virtual coil compared with the measured coil"},
+        {"nodes", fixed_nodes},
+        {"coils", fixed_coils},
+        {"virtual_vs_coils", compare::to_json(*fixed_vs_coils)}};
+  }
+  if (corrector) {
+    const double rmse_before = uncorrected_vs_targets->overall.rmse_mm;
+    const double rmse_after = validation.virtual_vs_targets->overall.rmse_mm;
+    const rig::VolumeCorrectionOptions& vo = corrector->options();
+    nlohmann::json vc_json = {
+        {"enabled", true},
+        {"method", "per-frame offset along the skinned rest morph target (vertex normals "
+                   "masked near the virtual coils), rig/volume_correction.h"},
+        {"anchors", col_nodes},
+        {"inner_radius_mm", vo.inner_radius_m * 1e3},
+        {"outer_radius_mm", vo.outer_radius_m * 1e3},
+        {"analysis", vcs_analysis.to_json()},
+        {"virtual_vs_targets_rmse_mm",
+         {{"uncorrected", rmse_before}, {"corrected", rmse_after},
+          {"growth", rmse_after - rmse_before}}},
+        {"outputs", {{"virtual_coils", true}, {"tongue_volume", true}, {"vtk", config.vtk},
+                     {"model.glb", true}, {"model.dae", false}}}};
+    vc_json["analysis"]["skinning"] = method;
+    if (lbs_skinner) {
+      vc_json["model.glb"] = vcs_export.to_json();
+      vc_json["model.glb"]["skinning"] = "lbs";
+    }
+    result.report["volume_correction"] = vc_json;
+  } else {
+    result.report["volume_correction"] = {{"enabled", false}};
+  }
   result.report["warnings"] = result.warnings;
   report(progress, "produced", 0.85);
   return result;
@@ -822,6 +1033,35 @@ CompileResult compile(const Config& config, const CompileOptions& options,
     vtk.frame_times_s = p.frame_times_s;
     vtk.skinning = p.skinning;
     vtk.tongue_part = p.tongue_part;
+    if (p.volume_corrected) {
+      // The VTK tongue is the corrected analysis surface (see Production).
+      struct Correction {
+        rig::SkinnedModel model;
+        Eigen::MatrixX3d morphed_rest;
+        std::vector<double> alpha;
+        rig::SkinningOptions options;
+        std::size_t part;
+      };
+      auto c = std::make_shared<Correction>();
+      c->model.armature = p.model.armature;
+      c->model.animation = p.model.animation;
+      c->morphed_rest = p.model.parts[static_cast<std::size_t>(p.tongue_part)].vertices +
+                        p.volume_correction_morph;
+      c->model.weights.emplace_back(p.model.weights[static_cast<std::size_t>(p.tongue_part)]);
+      c->alpha = p.volume_correction_alpha_m;
+      c->options.method = p.skinning;
+      c->part = static_cast<std::size_t>(p.tongue_part);
+      vtk.adjust_posed = [c](std::size_t part, std::int64_t frame, Eigen::MatrixX3d& posed) {
+        const auto f = static_cast<std::size_t>(frame);
+        if (part != c->part || c->alpha[f] == 0.0) {
+          return;
+        }
+        const Eigen::MatrixX3d morphed = rig::skin_vertices(
+            c->morphed_rest, *c->model.weights[0], c->model.armature, c->model.animation.frames[f],
+            c->options);
+        posed += c->alpha[f] * (morphed - posed);
+      };
+    }
     bundle.vtk = std::move(vtk);
   }
   result.report = p.report;
@@ -839,8 +1079,32 @@ CompileResult compile(const Config& config, const CompileOptions& options,
   s << "  IK: mean " << fmt(ik_json["mean_iterations"].get<double>(), 1)
     << " iterations/frame, " << ik_json["unreached_targets"].get<std::int64_t>()
     << " unreached target samples\n";
-  s << "  skinning: exports lbs, virtual coils and volume " << rig::to_string(p.skinning)
-    << "\n";
+  if (p.report.contains("fixed")) {
+    const nlohmann::json& fx = p.report["fixed"]["virtual_vs_coils"];
+    s << "  fixed (not driven):";
+    const auto& names = p.report["fixed"]["nodes"];
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      const nlohmann::json& c = fx["coils"][k];
+      s << (k ? "," : "") << " " << names[k].get<std::string>() << " virtual coil vs coil RMSE "
+        << fmt(c.value("rmse_mm", kNaN), 3) << " / max " << fmt(c.value("max_mm", kNaN), 3)
+        << " mm";
+    }
+    s << "\n";
+  }
+  if (p.volume_corrected) {
+    const nlohmann::json& v = p.report["volume_correction"];
+    const nlohmann::json& a = v["analysis"];
+    s << "  volume correction: V/V0 " << fmt(a["ratio_before"]["min"].get<double>(), 4) << ".."
+      << fmt(a["ratio_before"]["max"].get<double>(), 4) << " -> "
+      << fmt(a["ratio_after"]["min"].get<double>(), 4) << ".."
+      << fmt(a["ratio_after"]["max"].get<double>(), 4) << ", max |alpha| "
+      << fmt(a["max_abs_alpha_mm"].get<double>(), 3) << " mm, virtual coil RMSE vs targets +"
+      << fmt(v["virtual_vs_targets_rmse_mm"]["growth"].get<double>(), 4) << " mm, "
+      << a["frames_not_converged"].get<std::int64_t>() << " frames not converged\n";
+  }
+  s << "  skinning: exports lbs" << (p.volume_corrected ? " (model.glb volume-corrected, model.dae uncorrected)" : "")
+    << ", virtual coils and volume " << rig::to_string(p.skinning)
+    << (p.volume_corrected ? ", volume-corrected" : "") << "\n";
   s << "  wrote " << result.bundle.string() << "/: ";
   std::size_t vtk_files = 0;
   bool first = true;

@@ -69,13 +69,17 @@ struct Production {
   std::vector<std::string> coil_names;
   std::vector<std::string> coil_channels; ///< per column, the recording channel it comes from
   std::size_t num_tongue_coils = 0;        ///< the first columns that are IK targets
+  /// The next columns: fixed armature nodes that have a coil. A fixed node cannot move, so
+  /// its coil is no IK target; its virtual coil is compared with the measured coil only
+  /// (report.json "fixed"). Their targets column holds the coil carried like a target.
+  std::size_t num_fixed_coils = 0;
   /// Measured coils (repaired gaps left out, head-corrected, resampled) carried into the
   /// model frame like the targets (seed + R_ref · displacement) but not smoothed.
   Trajectories coils;
   Trajectories targets;       ///< IK targets (after optional target smoothing); jaw column: jaw seed moved by the jaw motion
   Trajectories virtual_coils; ///< the seeds carried by the skinning (method `skinning`)
   /// The seeds' skin weights (blended from the nearest tongue surface point) and rest
-  /// positions (#tongue coils × 3, metres) that make the virtual coils.
+  /// positions ((#tongue + #fixed coils) × 3, metres) that make the virtual coils.
   rig::SkinWeights virtual_coil_weights;
   Eigen::MatrixX3d virtual_coil_rest;
 
@@ -86,7 +90,18 @@ struct Production {
   /// Per output frame, seconds in the recording's clock: start_time_s + f / frame_rate_hz.
   std::vector<double> frame_times_s;
   double tongue_rest_volume_m3 = 0.0;   ///< surface volume of the rest tongue, m³
-  std::vector<double> tongue_volumes_m3; ///< per frame, skinned with `skinning`, m³
+  std::vector<double> tongue_volumes_m3; ///< per frame, skinned with `skinning` (corrected when volume_corrected), m³
+
+  /// Config::volume_correction: the analysis tongue of frame f is
+  /// skin(rest) + α_f · (skin(rest + D) − skin(rest)) with D = volume_correction_morph and
+  /// α_f = volume_correction_alpha_m[f] (method `skinning`); the virtual coils ride it.
+  /// model.morph_targets then holds two targets on the tongue, "volume_correction_inflate"
+  /// = s·D and "volume_correction_deflate" = −s·D (s = the largest |α|), weighted
+  /// max(±α, 0)/s ∈ [0, 1] with the α solved under LBS, so model.glb replays the corrected
+  /// tongue exactly in players that clamp morph weights to [0, 1] (Blender, game engines).
+  bool volume_corrected = false;
+  std::vector<double> volume_correction_alpha_m; ///< per frame, metres (0 where not converged)
+  Eigen::MatrixX3d volume_correction_morph;      ///< #V×3 of the tongue, metres per unit α
 
   std::optional<ema::Segmentation> segmentation; ///< when Config::segmentation is set
   std::filesystem::path audio;                   ///< Config::audio (copied into the bundle)

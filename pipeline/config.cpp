@@ -284,8 +284,8 @@ Config parse_config(std::string_view text, const fs::path& file) {
   }
 
   if (const toml::table* o = r.table(root, "output")) {
-    r.only_keys(*o, "[output]", {"dir", "frame_rate_hz", "skinning", "volume_preserving", "vtk",
-                                 "vtk_every", "vtk_frames"});
+    r.only_keys(*o, "[output]", {"dir", "frame_rate_hz", "skinning", "volume_preserving",
+                                 "volume_correction", "vtk", "vtk_every", "vtk_frames"});
     r.get_path(*o, "dir", c.out_dir);
     r.get(*o, "frame_rate_hz", c.frame_rate_hz, 0.0, 10000.0);
     r.get(*o, "skinning", c.skinning);
@@ -293,6 +293,7 @@ Config parse_config(std::string_view text, const fs::path& file) {
       r.fail(*o->get("skinning"), "'skinning' = \"" + c.skinning + "\" must be \"lbs\" or \"dqs\"");
     }
     r.get(*o, "volume_preserving", c.volume_preserving);
+    r.get(*o, "volume_correction", c.volume_correction);
     r.get(*o, "vtk", c.vtk);
     r.get(*o, "vtk_every", c.vtk_every, 1, 1 << 30);
     if (const toml::node* n = o->get("vtk_frames")) {
@@ -379,6 +380,8 @@ std::string to_toml(const Config& c, const fs::path& base) {
       << "  # lbs or dqs: virtual coils, volume and VTK (exports are always lbs)\n"
       << "volume_preserving = " << (c.volume_preserving ? "true" : "false")
       << "  # stretched bones thin out to keep their volume\n"
+      << "volume_correction = " << (c.volume_correction ? "true" : "false")
+      << "  # restore the tongue's rest volume per frame (model.glb: morph target)\n"
       << "vtk = " << (c.vtk ? "true" : "false") << "  # also write vtk/ for ParaView\n"
       << "vtk_every = " << c.vtk_every << "  # vtk/: every n-th output frame\n";
   if (!c.vtk_frames.empty()) {

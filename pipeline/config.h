@@ -72,6 +72,10 @@ struct Config {
   /// model.dae and model.glb always carry LBS, the method both formats define.
   std::string skinning = "lbs";
   bool volume_preserving = true;        ///< bones keep their volume when they stretch
+  /// Correct the skinned tongue's volume per frame (rig/volume_correction.h, anchored at the
+  /// virtual coils): the analysis outputs use the corrected surface and model.glb carries
+  /// the correction as a morph target; model.dae stays uncorrected.
+  bool volume_correction = false;
   bool vtk = false;                     ///< also write vtk/ (.vtp per frame, .pvd)
   int vtk_every = 1;                    ///< VTK: every n-th output frame (0, n, 2n, ...), n ≥ 1
   std::vector<std::int64_t> vtk_frames; ///< VTK: these output frames only (overrides vtk_every)

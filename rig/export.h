@@ -54,6 +54,16 @@ struct SkinnedModel {
   /// Where the Jaw joint sits at rest (metres, model frame), e.g. the Jaw coil's seed. It
   /// only places the joint for display; the exported deformation does not depend on it.
   Eigen::Vector3d jaw_joint_head = Eigen::Vector3d::Zero();
+  /// Morph targets, applied to their part's rest vertices before skinning (glTF's order):
+  /// skinned(rest + Σ weight · displacements). Written by write_gltf() (one target per
+  /// part at most, a `weights` channel); write_collada() ignores them.
+  struct MorphTarget {
+    std::string name;               ///< e.g. "volume_correction"
+    int part = -1;                  ///< index into `parts`
+    Eigen::MatrixX3d displacements; ///< #V×3 of the part, metres per unit weight, model frame
+    std::vector<double> weights;    ///< one per animation frame, finite
+  };
+  std::vector<MorphTarget> morph_targets;
 };
 
 enum class JointKind { bone, jaw, root };

@@ -14,6 +14,7 @@
 #include <tiny_gltf.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <sstream>
@@ -218,6 +219,34 @@ std::string gltf_binary(const SkinnedModel& model, const GltfOptions& options) {
     throw InputError("glTF export of model '" + model.name + "': " + std::to_string(joints.size()) +
                      " joints (at most 65,536 fit JOINTS_0 as UNSIGNED_SHORT)");
   }
+  // Morph targets: shaped like their part, one finite weight per frame; a part's targets
+  // are written in model order.
+  std::vector<std::vector<std::size_t>> morph_of_part(model.parts.size());
+  for (std::size_t t = 0; t < model.morph_targets.size(); ++t) {
+    const SkinnedModel::MorphTarget& mt = model.morph_targets[t];
+    const std::string who = "glTF export of model '" + model.name + "': morph target '" + mt.name + "'";
+    if (mt.part < 0 || mt.part >= static_cast<int>(model.parts.size())) {
+      throw InputError(who + " is on part " + std::to_string(mt.part) + ", expected 0.." +
+                       std::to_string(model.parts.size() - 1));
+    }
+    if (mt.displacements.rows() != model.parts[static_cast<std::size_t>(mt.part)].num_vertices() ||
+        !mt.displacements.allFinite()) {
+      throw InputError(who + ": " + std::to_string(mt.displacements.rows()) +
+                       " displacement rows for " +
+                       std::to_string(model.parts[static_cast<std::size_t>(mt.part)].num_vertices()) +
+                       " vertices, or a non-finite displacement");
+    }
+    if (mt.weights.size() != model.animation.frames.size()) {
+      throw InputError(who + ": " + std::to_string(mt.weights.size()) + " weights for " +
+                       std::to_string(model.animation.frames.size()) + " frames");
+    }
+    for (std::size_t k = 0; k < mt.weights.size(); ++k) {
+      if (!std::isfinite(mt.weights[k])) {
+        throw InputError(who + ": weight of frame " + std::to_string(k) + " is not finite");
+      }
+    }
+    morph_of_part[static_cast<std::size_t>(mt.part)].push_back(t);
+  }
   const std::vector<JointTransform> rest = joint_rest_transforms(arm, model.jaw_joint_head);
   const std::size_t root = joints.size() - 1;
   const Eigen::Matrix3d p = gltf_from_model(options.y_up);
@@ -279,6 +308,7 @@ std::string gltf_binary(const SkinnedModel& model, const GltfOptions& options) {
   const std::vector<std::string> names = detail::part_names(model);
   const bool small_joints = joints.size() <= 256;
   std::vector<int> scene_nodes{0};
+  std::vector<int> part_nodes;
   for (std::size_t pi = 0; pi < model.parts.size(); ++pi) {
     const mesh::SurfaceMesh& part = model.parts[pi];
     const Eigen::Index nv = part.num_vertices();
@@ -350,6 +380,28 @@ std::string gltf_binary(const SkinnedModel& model, const GltfOptions& options) {
                               TINYGLTF_TYPE_SCALAR, static_cast<std::size_t>(3 * part.num_faces()));
     tinygltf::Mesh mesh;
     mesh.name = names[pi];
+    if (!morph_of_part[pi].empty()) {
+      // POSITION morph targets (the validator wants their min/max); rest weights 0, the
+      // animation's `weights` channel drives them. Normals are left unmorphed.
+      tinygltf::Value::Array target_names;
+      for (const std::size_t t : morph_of_part[pi]) {
+        const SkinnedModel::MorphTarget& mt = model.morph_targets[t];
+        std::vector<float> d;
+        d.reserve(static_cast<std::size_t>(3 * nv));
+        for (Eigen::Index v = 0; v < nv; ++v) {
+          const Eigen::Vector3d x = p * mt.displacements.row(v).transpose();
+          for (int c = 0; c < 3; ++c) {
+            d.push_back(static_cast<float>(x(c)));
+          }
+        }
+        prim.targets.push_back({{"POSITION", b.floats(d, 3, TINYGLTF_TYPE_VEC3, kArrayBuffer, true)}});
+        mesh.weights.push_back(0.0);
+        target_names.emplace_back(mt.name);
+      }
+      tinygltf::Value::Object extras;
+      extras["targetNames"] = tinygltf::Value(std::move(target_names));
+      mesh.extras = tinygltf::Value(std::move(extras));
+    }
     mesh.primitives.push_back(prim);
     m.meshes.push_back(mesh);
 
@@ -361,6 +413,7 @@ std::string gltf_binary(const SkinnedModel& model, const GltfOptions& options) {
     }
     m.nodes.push_back(node);
     scene_nodes.push_back(static_cast<int>(m.nodes.size() - 1));
+    part_nodes.push_back(static_cast<int>(m.nodes.size() - 1));
   }
 
   // Animation: translation, rotation, scale of every bone and the Jaw, root-relative.
@@ -418,6 +471,29 @@ std::string gltf_binary(const SkinnedModel& model, const GltfOptions& options) {
       channel.target_path = path;
       animation.channels.push_back(channel);
     }
+  }
+  for (std::size_t pi = 0; pi < model.parts.size(); ++pi) {
+    if (morph_of_part[pi].empty()) {
+      continue;
+    }
+    // Output: per frame, one weight per target of the part (glTF's layout).
+    std::vector<float> w;
+    w.reserve(nf * morph_of_part[pi].size());
+    for (std::size_t k = 0; k < nf; ++k) {
+      for (const std::size_t t : morph_of_part[pi]) {
+        w.push_back(static_cast<float>(model.morph_targets[t].weights[k]));
+      }
+    }
+    tinygltf::AnimationSampler sampler;
+    sampler.input = input;
+    sampler.output = b.floats(w, 1, TINYGLTF_TYPE_SCALAR, 0, false);
+    sampler.interpolation = "LINEAR";
+    animation.samplers.push_back(sampler);
+    tinygltf::AnimationChannel channel;
+    channel.sampler = static_cast<int>(animation.samplers.size() - 1);
+    channel.target_node = part_nodes[pi];
+    channel.target_path = "weights";
+    animation.channels.push_back(channel);
   }
   m.animations.push_back(animation);
 

@@ -19,7 +19,12 @@
 ///   - one animation: per bone and the Jaw a translation, rotation and scale channel (its
 ///     transform relative to the root), LINEAR, at the frame times k / frame_rate_hz
 ///     seconds (one shared input accessor with min/max); successive rotation quaternions
-///     kept in one hemisphere so that interpolation takes the short way.
+///     kept in one hemisphere so that interpolation takes the short way;
+///   - SkinnedModel::morph_targets (the volume correction, rig/volume_correction.h): POSITION
+///     morph targets of their part's primitive (names in the mesh's extras.targetNames)
+///     and a `weights` channel on the part's node at the same frame times. Morph targets
+///     apply before skinning, so under LBS a displacement D with weight w adds w·D in the
+///     rest pose, exactly what the corrector computes.
 ///   - the asset's `extras.artimate`: what the joints cannot carry exactly (bone
 ///     tree, rest frames and lengths in double precision, fixed/jaw attributes, the Jaw
 ///     joint's head, frame rate, which parts are skinned), read back by rig/gltf_read.h.

@@ -550,6 +550,38 @@ private:
         }
         weights = read_weights(attributes, pw + ".attributes", who, pos.count, nb);
       }
+      if (const json* targets = optional_member(prim, pw, "targets")) {
+        if (!targets->is_array()) {
+          fail(pw + ".targets (" + who + ") is not an array of morph targets");
+        }
+        for (std::size_t ti = 0; ti < targets->size(); ++ti) {
+          SkinnedModel::MorphTarget mt;
+          mt.name = "morph" + std::to_string(ti);
+          if (const json* extras = optional_member(m, mw, "extras")) {
+            if (const json* tn = optional_member(*extras, mw + ".extras", "targetNames")) {
+              if (tn->is_array() && tn->size() == targets->size()) {
+                mt.name = string((*tn)[ti], mw + ".extras.targetNames[" + std::to_string(ti) + "]");
+              }
+            }
+          }
+          mt.part = static_cast<int>(model.parts.size());
+          const std::string tw = pw + ".targets[" + std::to_string(ti) + "]";
+          const Values d = values(index_member((*targets)[ti], tw, "POSITION"),
+                                  who + " morph target POSITION", "VEC3", {kFloat});
+          if (d.count != pos.count) {
+            fail(who + ": the morph target has " + std::to_string(d.count) + " displacements for " +
+                 std::to_string(pos.count) + " vertices");
+          }
+          mt.displacements.resize(static_cast<Eigen::Index>(d.count), 3);
+          for (std::size_t v = 0; v < d.count; ++v) {
+            const Eigen::Vector3d g(d.at(v, 0), d.at(v, 1), d.at(v, 2));
+            mt.displacements.row(static_cast<Eigen::Index>(v)) = (to_model * g).transpose();
+          }
+          morph_nodes_.push_back(ni);
+          morph_slots_.push_back({ti, targets->size()});
+          model.morph_targets.push_back(std::move(mt));
+        }
+      }
       model.parts.push_back(std::move(part));
       model.weights.push_back(std::move(weights));
     }
@@ -657,6 +689,8 @@ private:
     // Output accessor per (joint, path): translation 0, rotation 1, scale 2.
     std::vector<std::array<std::int64_t, 3>> outputs(nb + 1, {-1, -1, -1});
     std::int64_t input = -1;
+    std::vector<std::int64_t> morph_inputs(morph_nodes_.size(), -1);
+    std::vector<std::int64_t> morph_outputs(morph_nodes_.size(), -1);
     for (std::size_t c = 0; c < channels.size(); ++c) {
       const std::string cw = "animations[0].channels[" + std::to_string(c) + "]";
       const json& target = member(channels[c], cw, "target");
@@ -666,6 +700,25 @@ private:
       }
       const std::int64_t n = integer(*node, cw + ".target.node");
       const std::string path = string(member(target, cw + ".target", "path"), cw + ".target.path");
+      if (path == "weights") {
+        if (std::find(morph_nodes_.begin(), morph_nodes_.end(), n) == morph_nodes_.end()) {
+          fail(cw + " animates the weights of node " + std::to_string(n) +
+               ", which has no morph target");
+        }
+        const std::int64_t si = index_member(channels[c], cw, "sampler");
+        if (si >= static_cast<std::int64_t>(samplers.size())) {
+          fail(cw + ".sampler is " + std::to_string(si) + ", the animation has " +
+               std::to_string(samplers.size()) + " samplers");
+        }
+        const std::string smw = "animations[0].samplers[" + std::to_string(si) + "]";
+        for (std::size_t t = 0; t < morph_nodes_.size(); ++t) {
+          if (morph_nodes_[t] == n) {
+            morph_inputs[t] = index_member(samplers[static_cast<std::size_t>(si)], smw, "input");
+            morph_outputs[t] = index_member(samplers[static_cast<std::size_t>(si)], smw, "output");
+          }
+        }
+        continue;
+      }
       const int slot = path == "translation" ? 0 : path == "rotation" ? 1 : path == "scale" ? 2 : -1;
       if (n < 1 || n > static_cast<std::int64_t>(nb + 1) || slot < 0) {
         continue; // not a joint channel this reader needs
@@ -707,6 +760,28 @@ private:
       if (static_cast<float>(times.v[k]) != expected) {
         fail("frame time " + std::to_string(k) + " is " + format_float(static_cast<float>(times.v[k])) +
              " s, expected " + format_float(expected) + " s (frame / frame_rate_hz)");
+      }
+    }
+    for (std::size_t t = 0; t < morph_nodes_.size(); ++t) {
+      const std::string who = "morph target '" + model.morph_targets[t].name + "' (node " +
+                              std::to_string(morph_nodes_[t]) + ")";
+      if (morph_outputs[t] < 0) {
+        fail("animations[0] has no weights channel for " + who);
+      }
+      if (morph_inputs[t] != input) {
+        fail(who + ": its weights sampler's input is accessor " + std::to_string(morph_inputs[t]) +
+             ", expected the shared frame times (" + std::to_string(input) + ")");
+      }
+      // Per frame, one weight per target of the node.
+      const auto [slot, per_frame] = morph_slots_[t];
+      const Values w = values(morph_outputs[t], who + " weights", "SCALAR", {kFloat});
+      if (w.count != nf * per_frame) {
+        fail(who + ": " + std::to_string(w.count) + " weights for " + std::to_string(nf) +
+             " frame times × " + std::to_string(per_frame) + " targets");
+      }
+      model.morph_targets[t].weights.resize(nf);
+      for (std::size_t k = 0; k < nf; ++k) {
+        model.morph_targets[t].weights[k] = w.v[k * per_frame + slot];
       }
     }
     const std::vector<JointTransform> rest = joint_rest_transforms(arm, model.jaw_joint_head);
@@ -763,6 +838,9 @@ private:
     }
   }
 
+  std::vector<std::int64_t> morph_nodes_; ///< node of each morph target read, in model order
+  /// Per morph target read: its index among its node's targets, and their count.
+  std::vector<std::pair<std::size_t, std::size_t>> morph_slots_;
   std::string_view bytes_;
   fs::path file_;
   json doc_;

@@ -8,19 +8,6 @@
 
 namespace artimate::rig {
 
-namespace {
-
-char detect_separator(std::string_view header) {
-  for (char c : {',', ';', '\t'}) {
-    if (header.find(c) != std::string_view::npos) {
-      return c;
-    }
-  }
-  return ',';
-}
-
-} // namespace
-
 std::vector<SeedFileEntry> parse_seeds_csv(std::string_view text, const std::filesystem::path& file,
                                            const ReadSeedsOptions& options) {
   if (auto bad = find_invalid_utf8(text)) {
@@ -28,14 +15,13 @@ std::vector<SeedFileEntry> parse_seeds_csv(std::string_view text, const std::fil
   }
   const auto lines = split_lines(text);
   std::size_t i = 0;
-  auto skip = [&](std::string_view l) { return trim(l).empty() || trim(l)[0] == '#'; };
-  while (i < lines.size() && skip(lines[i])) {
+  while (i < lines.size() && is_blank_or_comment(lines[i])) {
     ++i;
   }
   if (i == lines.size()) {
     throw FormatError(file, "no header row: expected columns name,x,y,z[,role]");
   }
-  const char sep = detect_separator(lines[i]);
+  const char sep = detect_csv_separator(lines[i]);
   int col_name = -1, col_x = -1, col_y = -1, col_z = -1, col_role = -1;
   std::optional<LengthUnit> header_unit;
   const auto header = split(lines[i], sep);
@@ -71,7 +57,7 @@ std::vector<SeedFileEntry> parse_seeds_csv(std::string_view text, const std::fil
   const double scale = metres_per(options.unit.value_or(header_unit.value_or(LengthUnit::metre)));
   std::vector<SeedFileEntry> out;
   for (++i; i < lines.size(); ++i) {
-    if (skip(lines[i])) {
+    if (is_blank_or_comment(lines[i])) {
       continue;
     }
     const auto line_no = static_cast<std::int64_t>(i + 1);

@@ -103,6 +103,18 @@ inline void blend12(const double* m0, const double* m1, const double* m2, const 
   }
 }
 
+// Vertex i of n by linear blend skinning: its blended 3×4 matrix into `m` (12 values), its
+// position into vx (x block, then y, then z). The scalar reference the vector kernel matches.
+inline void lbs_vertex(const double* mats, const VertexInfluences& vi, const double* rest,
+                       Eigen::Index i, Eigen::Index n, double* vx, double* m) {
+  blend12(mats + 12 * vi.index[0], mats + 12 * vi.index[1], mats + 12 * vi.index[2],
+          mats + 12 * vi.index[3], vi.weight[0], vi.weight[1], vi.weight[2], vi.weight[3], m);
+  const double px = rest[3 * i], py = rest[3 * i + 1], pz = rest[3 * i + 2];
+  vx[i] = m[0] * px + m[1] * py + m[2] * pz + m[3];
+  vx[n + i] = m[4] * px + m[5] * py + m[6] * pz + m[7];
+  vx[2 * n + i] = m[8] * px + m[9] * py + m[10] * pz + m[11];
+}
+
 // The LBS position kernel, the hot loop of compile (one call per output frame). The blend
 // of the influences' 3×4 matrices is written with GCC vector extensions, one 4-lane vector
 // per matrix row, and the function is compiled for AVX2 beside the baseline (SSE2) and
@@ -148,12 +160,7 @@ void lbs_positions(const double* mats, const VertexInfluences* influences, const
   for (Eigen::Index i = 0; i < n; ++i) {
     const VertexInfluences& vi = influences[i];
     double m[12];
-    blend12(mats + 12 * vi.index[0], mats + 12 * vi.index[1], mats + 12 * vi.index[2],
-            mats + 12 * vi.index[3], vi.weight[0], vi.weight[1], vi.weight[2], vi.weight[3], m);
-    const double px = rest[3 * i], py = rest[3 * i + 1], pz = rest[3 * i + 2];
-    vx[i] = m[0] * px + m[1] * py + m[2] * pz + m[3];
-    vx[n + i] = m[4] * px + m[5] * py + m[6] * pz + m[7];
-    vx[2 * n + i] = m[8] * px + m[9] * py + m[10] * pz + m[11];
+    lbs_vertex(mats, vi, rest, i, n, vx, m);
   }
 }
 #endif
@@ -299,12 +306,7 @@ void Skinner::run_lbs(double* vx, double* nx) const {
   for (Eigen::Index i = 0; i < n; ++i) {
     const VertexInfluences& vi = influences_[static_cast<std::size_t>(i)];
     double m[12];
-    blend12(mats + 12 * vi.index[0], mats + 12 * vi.index[1], mats + 12 * vi.index[2],
-            mats + 12 * vi.index[3], vi.weight[0], vi.weight[1], vi.weight[2], vi.weight[3], m);
-    const double px = rest[3 * i], py = rest[3 * i + 1], pz = rest[3 * i + 2];
-    vx[i] = m[0] * px + m[1] * py + m[2] * pz + m[3];
-    vx[n + i] = m[4] * px + m[5] * py + m[6] * pz + m[7];
-    vx[2 * n + i] = m[8] * px + m[9] * py + m[10] * pz + m[11];
+    lbs_vertex(mats, vi, rest, i, n, vx, m);
     if constexpr (WithNormals) {
       double ox, oy, oz;
       cofactor_apply(m, rn[3 * i], rn[3 * i + 1], rn[3 * i + 2], ox, oy, oz);

@@ -41,12 +41,35 @@ artimate_add_gtest(ema_tests
 if(TARGET artimate_viz)
   find_package(ZLIB REQUIRED)
   find_program(ARTIMATE_XVFB_RUN xvfb-run)
-  add_executable(viz_tests viz/plot_test.cpp)
-  target_link_libraries(viz_tests PRIVATE artimate::viz ZLIB::ZLIB GTest::gtest GTest::gtest_main)
-  target_include_directories(viz_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_definitions(viz_tests PRIVATE ARTIMATE_SHARED_DATA="${ARTIMATE_SHARED_DATA}")
-  artimate_warnings(viz_tests)
-  foreach(case
+  # artimate_add_xvfb_gtest(NAME SUITE SOURCES ... DEPS ... CASES ...): a test executable
+  # whose cases each run as one CTest, SUITE.case, under `xvfb-run -a` (disabled without it);
+  # a case written Suite.case keeps its own suite.
+  function(artimate_add_xvfb_gtest name suite)
+    cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;CASES" ${ARGN})
+    add_executable(${name} ${ARG_SOURCES})
+    target_link_libraries(${name} PRIVATE ${ARG_DEPS} ZLIB::ZLIB GTest::gtest GTest::gtest_main)
+    target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_compile_definitions(${name} PRIVATE ARTIMATE_SHARED_DATA="${ARTIMATE_SHARED_DATA}")
+    artimate_warnings(${name})
+    foreach(case IN LISTS ARG_CASES)
+      if(case MATCHES "[.]")
+        set(test ${case})
+      else()
+        set(test ${suite}.${case})
+      endif()
+      add_test(NAME ${test}
+        COMMAND ${ARTIMATE_XVFB_RUN} -a $<TARGET_FILE:${name}> --gtest_filter=${test})
+      set_tests_properties(${test} PROPERTIES LABELS "viz;xvfb" TIMEOUT 120
+        RESOURCE_LOCK xvfb SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+      if(NOT ARTIMATE_XVFB_RUN)
+        set_tests_properties(${test} PROPERTIES DISABLED TRUE)
+      endif()
+    endforeach()
+  endfunction()
+  artimate_add_xvfb_gtest(viz_tests VizPlotTest
+    SOURCES viz/plot_test.cpp
+    DEPS artimate::viz
+    CASES
       writes_png_of_requested_size_with_line_colours
       draws_only_selected_channels_and_axes
       marks_segment_boundaries
@@ -55,24 +78,14 @@ if(TARGET artimate_viz)
       rejects_bad_options_without_writing
       fails_cleanly_without_display
       missing_folder_is_io_error)
-    add_test(NAME VizPlotTest.${case}
-      COMMAND ${ARTIMATE_XVFB_RUN} -a $<TARGET_FILE:viz_tests> --gtest_filter=VizPlotTest.${case})
-    set_tests_properties(VizPlotTest.${case} PROPERTIES LABELS "viz;xvfb" TIMEOUT 120 RESOURCE_LOCK xvfb
-      SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
-    if(NOT ARTIMATE_XVFB_RUN)
-      set_tests_properties(VizPlotTest.${case} PROPERTIES DISABLED TRUE)
-    endif()
-  endforeach()
 endif()
 
 # viz audit plots (V/V0 over time, J histogram): xvfb like the VizPlotTest block above.
 if(TARGET artimate_viz)
-  add_executable(viz_audit_plot_tests viz/audit_plots_test.cpp)
-  target_link_libraries(viz_audit_plot_tests PRIVATE artimate::viz ZLIB::ZLIB GTest::gtest GTest::gtest_main)
-  target_include_directories(viz_audit_plot_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_definitions(viz_audit_plot_tests PRIVATE ARTIMATE_SHARED_DATA="${ARTIMATE_SHARED_DATA}")
-  artimate_warnings(viz_audit_plot_tests)
-  foreach(case
+  artimate_add_xvfb_gtest(viz_audit_plot_tests VizAuditPlotTest
+    SOURCES viz/audit_plots_test.cpp
+    DEPS artimate::viz
+    CASES
       volume_plot_has_requested_size_and_series_colours
       volume_plot_places_ratios_linearly
       volume_plot_marks_segments_linearly_in_time
@@ -84,14 +97,6 @@ if(TARGET artimate_viz)
       rejects_bad_input_without_writing
       fails_cleanly_without_display
       missing_folder_is_io_error)
-    add_test(NAME VizAuditPlotTest.${case}
-      COMMAND ${ARTIMATE_XVFB_RUN} -a $<TARGET_FILE:viz_audit_plot_tests> --gtest_filter=VizAuditPlotTest.${case})
-    set_tests_properties(VizAuditPlotTest.${case} PROPERTIES LABELS "viz;xvfb" TIMEOUT 120 RESOURCE_LOCK xvfb
-      SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
-    if(NOT ARTIMATE_XVFB_RUN)
-      set_tests_properties(VizAuditPlotTest.${case} PROPERTIES DISABLED TRUE)
-    endif()
-  endforeach()
 endif()
 
 # viz file writers need no display: a plain test executable, read back with VTK's readers.
@@ -105,13 +110,10 @@ endif()
 # viz renders (helper D): offscreen scene renders, as the plot block above, one CTest per
 # case under `xvfb-run -a`; the default model gives the scenes.
 if(TARGET artimate_viz)
-  add_executable(viz_render_tests viz/render_test.cpp)
-  target_link_libraries(viz_render_tests PRIVATE artimate::viz artimate::model ZLIB::ZLIB
-    GTest::gtest GTest::gtest_main)
-  target_include_directories(viz_render_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_definitions(viz_render_tests PRIVATE ARTIMATE_SHARED_DATA="${ARTIMATE_SHARED_DATA}")
-  artimate_warnings(viz_render_tests)
-  foreach(case
+  artimate_add_xvfb_gtest(viz_render_tests VizRenderTest
+    SOURCES viz/render_test.cpp
+    DEPS artimate::viz artimate::model
+    CASES
       writes_non_empty_png_of_requested_size
       tongue_colours_follow_the_measure
       sagittal_view_faces_left
@@ -131,19 +133,6 @@ if(TARGET artimate_viz)
       VizViewerTest.snapshot_is_the_frame_as_rendered
       VizViewerTest.rejects_bad_content_and_options
       VizViewerTest.fails_cleanly_without_display)
-    if(case MATCHES "^VizViewerTest[.]")
-      set(name ${case})
-    else()
-      set(name VizRenderTest.${case})
-    endif()
-    add_test(NAME ${name}
-      COMMAND ${ARTIMATE_XVFB_RUN} -a $<TARGET_FILE:viz_render_tests> --gtest_filter=${name})
-    set_tests_properties(${name} PROPERTIES LABELS "viz;xvfb" TIMEOUT 120
-      RESOURCE_LOCK xvfb SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
-    if(NOT ARTIMATE_XVFB_RUN)
-      set_tests_properties(${name} PROPERTIES DISABLED TRUE)
-    endif()
-  endforeach()
 endif()
 
 # mesh: OpenMesh (found GLOBAL by mesh/CMakeLists.txt) is the independent reader/writer that

@@ -142,7 +142,7 @@ void plot_volume_ratio(const std::vector<double>& times_s,
                      std::to_string(options.height) + " px is too small for the chart and series "
                      "names of " + std::to_string(longest) + " characters");
   }
-  detail::require_display(ctx);
+  detail::require_chart_display(ctx);
 
   const double t0 = times_s.front();
   double t1 = times_s.back();
@@ -359,7 +359,7 @@ void plot_jacobian_bins(const JacobianHistogram& bins, const std::filesystem::pa
     throw InputError("J histogram: image " + std::to_string(options.width) + "x" +
                      std::to_string(options.height) + " px is too small for the chart");
   }
-  detail::require_display(ctx);
+  detail::require_chart_display(ctx);
 
   const std::size_t n = h.counts.size();
   const double x0 = h.lo, x1 = h.lo + double(n) * h.width;

@@ -1,20 +1,20 @@
 #pragma once
 /// \file
 /// \brief Internal to viz/ (not installed API): the pieces every offscreen VTK chart shares
-/// — the palette, size checks, silencing VTK's global output window, the X display check,
-/// padded axis ranges, a Unicode font for labels, axis styling, segment marks, and rendering
-/// a context view to a PNG written atomically. Used by viz/audit_plots.cpp; viz/plot.cpp
-/// holds the originals of these helpers.
+/// — the palette, size checks, the X display check, padded axis ranges, a Unicode font for
+/// labels, axis styling, segment marks, and rendering a context view to a PNG written
+/// atomically. Used by viz/plot.cpp and viz/audit_plots.cpp (viz/render.cpp takes the size
+/// check and the font); silencing VTK's output window comes from viz/render_detail.h.
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "viz/render_detail.h"
 
 #include <vtkAxis.h>
 #include <vtkChartXY.h>
 #include <vtkContextView.h>
 #include <vtkDoubleArray.h>
 #include <vtkNew.h>
-#include <vtkObject.h>
 #include <vtkPNGWriter.h>
 #include <vtkPlot.h>
 #include <vtkRenderWindow.h>
@@ -29,7 +29,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <limits>
 #include <string>
@@ -60,35 +59,15 @@ inline void check_image_size(std::string_view context, const char* what, int val
   }
 }
 
-/// VTK reports through a global output window; library code must not print, so warnings
-/// are silenced while rendering and restored afterwards (also on exceptions).
-class QuietVtk {
-public:
-  QuietVtk() : previous_(vtkObject::GetGlobalWarningDisplay()) {
-    vtkObject::GlobalWarningDisplayOff();
-  }
-  ~QuietVtk() { vtkObject::SetGlobalWarningDisplay(previous_); }
-  QuietVtk(const QuietVtk&) = delete;
-  QuietVtk& operator=(const QuietVtk&) = delete;
-
-private:
-  int previous_;
-};
-
 /// Debian's VTK renders through GLX and aborts the process without an X server, so fail
-/// first with an actionable message.
+/// first with an actionable message. (QuietVtk and has_display come from render_detail.h.)
 /// \throws IoError when DISPLAY is unset or empty (Linux)
-inline void require_display(std::string_view context) {
-#if defined(__linux__)
-  const char* display = std::getenv("DISPLAY");
-  if (display == nullptr || *display == '\0') {
+inline void require_chart_display(std::string_view context) {
+  if (!has_display()) {
     throw IoError(std::string(context) +
                   ": no X display for offscreen rendering (DISPLAY is not set); "
                   "run under `xvfb-run -a`");
   }
-#else
-  (void)context;
-#endif
 }
 
 /// Code points of a UTF-8 string (continuation bytes not counted), for sizing margins.

@@ -1,8 +1,8 @@
 #include "viz/plot.h"
 
 #include "core/error.h"
-#include "core/file_io.h"
 #include "core/units.h"
+#include "viz/chart_detail.h"
 
 #include <vtkAxis.h>
 #include <vtkChartLegend.h>
@@ -11,46 +11,28 @@
 #include <vtkContextScene.h>
 #include <vtkContextView.h>
 #include <vtkDoubleArray.h>
-#include <vtkFloatArray.h>
 #include <vtkNew.h>
-#include <vtkObject.h>
-#include <vtkPNGWriter.h>
-#include <vtkPen.h>
 #include <vtkPlot.h>
+#include <vtkRect.h>
 #include <vtkRenderWindow.h>
-#include <vtkRenderer.h>
 #include <vtkSmartPointer.h>
-#include <vtkStringArray.h>
 #include <vtkTable.h>
 #include <vtkTextProperty.h>
-#include <vtkUnsignedCharArray.h>
-#include <vtkRect.h>
 #include <vtkVector.h>
-#include <vtkWindowToImageFilter.h>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
 #include <string>
-#include <string_view>
+#include <vector>
 
 namespace artimate::viz {
 
 namespace {
 
-constexpr int kMinSize = 64;
-constexpr int kMaxSize = 8192;
-constexpr unsigned char kBoundaryGrey = 160;
-
-// Tableau-10 (distinct on white and for most colour-blind readers), then its light
-// variants (Tableau-20's second halves) so that up to 20 channels get distinct colours.
-constexpr std::array<std::array<unsigned char, 3>, 20> kPalette{{
-    {31, 119, 180}, {255, 127, 14}, {44, 160, 44}, {214, 39, 40}, {148, 103, 189},
-    {140, 86, 75}, {227, 119, 194}, {127, 127, 127}, {188, 189, 34}, {23, 190, 207},
-    {174, 199, 232}, {255, 187, 120}, {152, 223, 138}, {255, 152, 150}, {197, 176, 213},
-    {196, 156, 148}, {247, 182, 210}, {199, 199, 199}, {219, 219, 141}, {158, 218, 229}}};
+using detail::kBoundaryGrey;
+using detail::kPalette;
+using detail::Range;
 
 std::vector<int> parse_axes(const std::string& axes) {
   if (axes.empty()) {
@@ -71,62 +53,9 @@ std::vector<int> parse_axes(const std::string& axes) {
   return out;
 }
 
-void check_size(const char* what, int value) {
-  if (value < kMinSize || value > kMaxSize) {
-    throw InputError(std::string("plot: image ") + what + " " + std::to_string(value) +
-                     " px out of range [" + std::to_string(kMinSize) + ", " +
-                     std::to_string(kMaxSize) + "]");
-  }
-}
-
-// VTK reports through a global output window; library code must not print, so warnings are
-// silenced while we render and restored afterwards (also on exceptions).
-class QuietVtk {
-public:
-  QuietVtk() : previous_(vtkObject::GetGlobalWarningDisplay()) {
-    vtkObject::GlobalWarningDisplayOff();
-  }
-  ~QuietVtk() { vtkObject::SetGlobalWarningDisplay(previous_); }
-  QuietVtk(const QuietVtk&) = delete;
-  QuietVtk& operator=(const QuietVtk&) = delete;
-
-private:
-  int previous_;
-};
-
-void require_display() {
-#if defined(__linux__)
-  // Debian's VTK renders through GLX; without an X server it aborts the process instead of
-  // failing, so we fail first with an actionable message.
-  const char* display = std::getenv("DISPLAY");
-  if (display == nullptr || *display == '\0') {
-    throw IoError("plot: no X display for offscreen rendering (DISPLAY is not set); "
-                  "run under `xvfb-run -a`");
-  }
-#endif
-}
-
-// Code points of a UTF-8 string (continuation bytes not counted), for sizing the legend.
-std::size_t utf8_length(const std::string& s) {
-  std::size_t n = 0;
-  for (unsigned char ch : s) {
-    n += (ch & 0xC0) != 0x80 ? 1 : 0;
-  }
-  return n;
-}
-
-struct Range {
-  double lo = std::numeric_limits<double>::infinity();
-  double hi = -std::numeric_limits<double>::infinity();
-  void add(double v) {
-    lo = std::min(lo, v);
-    hi = std::max(hi, v);
-  }
-  bool empty() const { return !(lo <= hi); }
-};
-
-// A padded, non-degenerate range so flat or empty traces still get a readable axis.
-Range padded(Range r) {
+// Coil traces are in millimetres: a flat trace gets at least ±1 mm (detail::padded's
+// floor of 1e-3 suits the unitless V/V0 curves, not positions).
+Range padded_mm(Range r) {
   if (r.empty()) {
     return Range{-1.0, 1.0};
   }
@@ -138,35 +67,14 @@ Range padded(Range r) {
   return Range{r.lo - 0.05 * span, r.hi + 0.05 * span};
 }
 
-// The built-in VTK fonts lack IPA glyphs (ʃ, ə, ː); phone labels need a Unicode font.
-// Candidates are the usual Debian/Fedora/macOS locations; without one the default is kept.
-std::string unicode_font_file() {
-  for (const char* candidate : {"/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
-                                "/usr/share/fonts/dejavu/DejaVuSans.ttf",
-                                "/Library/Fonts/Arial Unicode.ttf"}) {
-    std::error_code ec;
-    if (std::filesystem::is_regular_file(candidate, ec)) {
-      return candidate;
-    }
-  }
-  return {};
-}
-
-void style_axis(vtkAxis* axis, const std::string& title) {
-  axis->SetTitle(title);
-  axis->GetTitleProperties()->SetFontSize(14);
-  axis->GetTitleProperties()->BoldOff();
-  axis->GetLabelProperties()->SetFontSize(12);
-}
-
 } // namespace
 
 void plot_trajectories(const ema::Recording& recording, const std::filesystem::path& png,
                        const PlotOptions& options) {
   // Preconditions first, before any VTK object exists.
   const std::vector<int> axes = parse_axes(options.axes);
-  check_size("width", options.width);
-  check_size("height", options.height);
+  detail::check_image_size("plot", "width", options.width);
+  detail::check_image_size("plot", "height", options.height);
   if (recording.num_frames() < 1 || recording.num_channels() < 1) {
     throw InputError("plot: the recording has no samples (" +
                      std::to_string(recording.num_channels()) + " channels, " +
@@ -195,7 +103,7 @@ void plot_trajectories(const ema::Recording& recording, const std::filesystem::p
   std::size_t longest_name = 0;
   for (int c : channels) {
     longest_name = std::max(longest_name,
-                            utf8_length(recording.channel_names()[static_cast<std::size_t>(c)]));
+                            detail::utf8_length(recording.channel_names()[static_cast<std::size_t>(c)]));
   }
   const float left = 80.0f;
   const float right = 30.0f + 7.5f * static_cast<float>(longest_name) + 40.0f;
@@ -211,7 +119,7 @@ void plot_trajectories(const ema::Recording& recording, const std::filesystem::p
                      std::to_string(rows) + " chart rows and channel names of " +
                      std::to_string(longest_name) + " characters");
   }
-  require_display();
+  detail::require_chart_display("plot");
 
   const std::int64_t n = recording.num_frames();
   const double t0 = recording.time_s(0);
@@ -221,7 +129,7 @@ void plot_trajectories(const ema::Recording& recording, const std::filesystem::p
   }
   const double nan = std::numeric_limits<double>::quiet_NaN();
 
-  QuietVtk quiet;
+  detail::QuietVtk quiet;
   vtkNew<vtkContextView> view;
 
   std::vector<vtkSmartPointer<vtkTable>> tables; // keep alive until rendering is done
@@ -256,7 +164,7 @@ void plot_trajectories(const ema::Recording& recording, const std::filesystem::p
       table->AddColumn(col);
     }
     tables.push_back(table);
-    const Range yr = padded(range);
+    const Range yr = padded_mm(range);
 
     auto chart = vtkSmartPointer<vtkChartXY>::New();
     charts.push_back(chart);
@@ -275,8 +183,8 @@ void plot_trajectories(const ema::Recording& recording, const std::filesystem::p
       legend->GetLabelProperties()->SetFontSize(12);
     }
     const char axis_name = "xyz"[axis];
-    style_axis(chart->GetAxis(vtkAxis::LEFT), std::string(1, axis_name) + " (mm)");
-    style_axis(chart->GetAxis(vtkAxis::BOTTOM), r + 1 == rows ? "time (s)" : "");
+    detail::style_axis(chart->GetAxis(vtkAxis::LEFT), std::string(1, axis_name) + " (mm)");
+    detail::style_axis(chart->GetAxis(vtkAxis::BOTTOM), r + 1 == rows ? "time (s)" : "");
     for (int side : {vtkAxis::LEFT, vtkAxis::BOTTOM}) {
       chart->GetAxis(side)->SetVisible(true);
       chart->GetAxis(side)->SetBehavior(vtkAxis::FIXED);
@@ -307,47 +215,21 @@ void plot_trajectories(const ema::Recording& recording, const std::filesystem::p
         if (b < t0 || b > t1) {
           continue;
         }
-        auto seg = vtkSmartPointer<vtkTable>::New();
-        vtkNew<vtkDoubleArray> bx;
-        bx->SetName("t");
-        bx->InsertNextValue(b);
-        bx->InsertNextValue(b);
-        vtkNew<vtkDoubleArray> by;
-        by->SetName("boundary");
-        by->InsertNextValue(yr.lo);
-        by->InsertNextValue(yr.hi);
-        seg->AddColumn(bx);
-        seg->AddColumn(by);
-        tables.push_back(seg);
-        vtkPlot* line = chart->AddPlot(vtkChart::LINE);
-        line->SetInputData(seg, 0, 1);
-        line->SetColor(kBoundaryGrey, kBoundaryGrey, kBoundaryGrey, 255);
-        line->SetWidth(1.0f);
-        line->SetLegendVisibility(false);
+        detail::add_segment_line(chart, tables, b, yr.lo, b, yr.hi,
+                                 {kBoundaryGrey, kBoundaryGrey, kBoundaryGrey}, 1.0f);
       }
       // Labels along the top axis of the top row, at each segment's middle.
       if (r == 0) {
-        vtkAxis* axis_top = chart->GetAxis(vtkAxis::TOP);
-        vtkNew<vtkDoubleArray> positions;
-        vtkNew<vtkStringArray> labels;
+        std::vector<double> positions;
+        std::vector<std::string> labels;
         for (const auto& s : options.segments) {
           const double mid = 0.5 * (s.start_s + s.end_s);
           if (mid >= t0 && mid <= t1 && !s.label.empty()) {
-            positions->InsertNextValue(mid);
-            labels->InsertNextValue(s.label);
+            positions.push_back(mid);
+            labels.push_back(s.label);
           }
         }
-        axis_top->SetVisible(true);
-        axis_top->SetBehavior(vtkAxis::FIXED);
-        axis_top->SetRange(t0, t1);
-        axis_top->SetTitle("");
-        axis_top->SetGridVisible(false);
-        axis_top->GetLabelProperties()->SetFontSize(12);
-        if (const std::string font = unicode_font_file(); !font.empty()) {
-          axis_top->GetLabelProperties()->SetFontFamily(VTK_FONT_FILE);
-          axis_top->GetLabelProperties()->SetFontFile(font.c_str());
-        }
-        axis_top->SetCustomTickPositions(positions, labels);
+        detail::set_top_labels(chart, t0, t1, positions, labels);
       }
     }
     view->GetScene()->AddItem(chart);
@@ -358,11 +240,8 @@ void plot_trajectories(const ema::Recording& recording, const std::filesystem::p
     charts.front()->GetTitleProperties()->SetFontSize(16);
   }
 
-  view->GetRenderer()->SetBackground(1.0, 1.0, 1.0);
+  detail::prepare_window(view, options.width, options.height);
   vtkRenderWindow* window = view->GetRenderWindow();
-  window->SetOffScreenRendering(1);
-  window->SetMultiSamples(0);
-  window->SetSize(options.width, options.height);
   window->Render();
   // The legend's size is known once it has been painted: align its top with the top chart's.
   {
@@ -373,22 +252,7 @@ void plot_trajectories(const ema::Recording& recording, const std::filesystem::p
     window->Render();
   }
 
-  vtkNew<vtkWindowToImageFilter> grab;
-  grab->SetInput(window);
-  grab->SetInputBufferTypeToRGB();
-  grab->ReadFrontBufferOff();
-  grab->Update();
-
-  vtkNew<vtkPNGWriter> writer;
-  writer->SetInputConnection(grab->GetOutputPort());
-  writer->WriteToMemoryOn();
-  writer->Write();
-  vtkUnsignedCharArray* bytes = writer->GetResult();
-  if (bytes == nullptr || bytes->GetNumberOfValues() == 0) {
-    throw IoError(png.string() + ": PNG encoding of the rendered plot produced no data");
-  }
-  write_file_atomic(png, std::string_view(reinterpret_cast<const char*>(bytes->GetPointer(0)),
-                                          static_cast<std::size_t>(bytes->GetNumberOfValues())));
+  detail::write_window_png(window, png);
 }
 
 } // namespace artimate::viz

@@ -2,6 +2,7 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "viz/chart_detail.h"
 #include "viz/render_detail.h"
 
 #include <vtkActor.h>
@@ -41,8 +42,6 @@ namespace artimate::viz {
 
 namespace {
 
-constexpr int kMinSize = 64;
-constexpr int kMaxSize = 8192;
 // Coils orange and targets green (Tableau), distinct from the blue–white–red colour maps.
 constexpr Rgb kCoilColour{1.0, 127.0 / 255.0, 14.0 / 255.0};
 constexpr Rgb kTargetColour{44.0 / 255.0, 160.0 / 255.0, 44.0 / 255.0};
@@ -51,26 +50,6 @@ std::string number(double v) {
   std::ostringstream s;
   s << v;
   return s.str();
-}
-
-void check_size(const char* what, int value) {
-  if (value < kMinSize || value > kMaxSize) {
-    throw InputError(std::string("render: image ") + what + " " + std::to_string(value) +
-                     " px out of range [" + std::to_string(kMinSize) + ", " +
-                     std::to_string(kMaxSize) + "]");
-  }
-}
-
-std::string unicode_font_file() {
-  for (const char* candidate : {"/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
-                                "/usr/share/fonts/dejavu/DejaVuSans.ttf",
-                                "/Library/Fonts/Arial Unicode.ttf"}) {
-    std::error_code ec;
-    if (std::filesystem::is_regular_file(candidate, ec)) {
-      return candidate;
-    }
-  }
-  return {};
 }
 
 void check_marker(const SceneMarker& m, const char* kind) {
@@ -240,8 +219,8 @@ vtkSmartPointer<vtkActor> normals_actor(vtkPolyData* with_normals, double length
 }
 
 void check_options(const RenderOptions& options) {
-  check_size("width", options.width);
-  check_size("height", options.height);
+  check_image_size("render", "width", options.width);
+  check_image_size("render", "height", options.height);
   if (!(options.zoom > 0.0) || !std::isfinite(options.zoom)) {
     throw InputError("render: zoom " + number(options.zoom) + " must be finite and > 0");
   }

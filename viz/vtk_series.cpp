@@ -6,8 +6,10 @@
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkDoubleArray.h>
+#include <vtkFloatArray.h>
 #include <vtkFieldData.h>
 #include <vtkIdTypeArray.h>
+#include <vtkTypeInt32Array.h>
 #include <vtkIntArray.h>
 #include <vtkNew.h>
 #include <vtkObject.h>
@@ -21,48 +23,85 @@
 #include <vtkXMLUnstructuredGridWriter.h>
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
+#include <mutex>
 #include <sstream>
 
 namespace artimate::viz {
 namespace {
 
 // VTK reports through its global output window; library code never prints, so failures
-// are detected from return codes instead.
+// are detected from return codes instead. The switch is global, and writers may run on
+// several threads at once (pipeline/bundle.cpp writes frames in parallel): the first writer
+// in turns warnings off, the last one out restores them.
+std::mutex quiet_mutex;
+int quiet_depth = 0;
+int quiet_previous = 0;
+
 struct QuietVtk {
-  int previous = vtkObject::GetGlobalWarningDisplay();
-  QuietVtk() { vtkObject::GlobalWarningDisplayOff(); }
-  ~QuietVtk() { vtkObject::SetGlobalWarningDisplay(previous); }
+  QuietVtk() {
+    const std::lock_guard<std::mutex> lock(quiet_mutex);
+    if (quiet_depth++ == 0) {
+      quiet_previous = vtkObject::GetGlobalWarningDisplay();
+      vtkObject::GlobalWarningDisplayOff();
+    }
+  }
+  ~QuietVtk() {
+    const std::lock_guard<std::mutex> lock(quiet_mutex);
+    if (--quiet_depth == 0) {
+      vtkObject::SetGlobalWarningDisplay(quiet_previous);
+    }
+  }
   QuietVtk(const QuietVtk&) = delete;
   QuietVtk& operator=(const QuietVtk&) = delete;
 };
 
 std::string where(const std::filesystem::path& path) { return path.string() + ": "; }
 
+constexpr double kFloatMax = static_cast<double>(std::numeric_limits<float>::max());
+
 vtkSmartPointer<vtkPoints> make_points(const std::filesystem::path& path,
-                                       const Eigen::MatrixX3d& vertices, double scale) {
+                                       const Eigen::MatrixX3d& vertices, double scale,
+                                       bool float32) {
   if (!std::isfinite(scale) || scale <= 0.0) {
     throw InputError(where(path) + "position scale must be finite and > 0, got " +
                      std::to_string(scale));
   }
   auto points = vtkSmartPointer<vtkPoints>::New();
-  points->SetDataTypeToDouble();
+  if (float32) {
+    points->SetDataTypeToFloat();
+  } else {
+    points->SetDataTypeToDouble();
+  }
   points->SetNumberOfPoints(vertices.rows());
   for (Eigen::Index i = 0; i < vertices.rows(); ++i) {
     const Eigen::Vector3d p = vertices.row(i).transpose() * scale;
     if (!p.allFinite()) {
       throw InputError(where(path) + "vertex " + std::to_string(i) + " is not finite");
     }
+    if (float32 && p.cwiseAbs().maxCoeff() > kFloatMax) {
+      throw InputError(where(path) + "vertex " + std::to_string(i) +
+                       " is beyond the range of Float32");
+    }
     points->SetPoint(i, p.data());
   }
   return points;
 }
 
-template <int N>
-vtkSmartPointer<vtkCellArray> make_cells(const std::filesystem::path& path,
-                                         const Eigen::Matrix<int, Eigen::Dynamic, N>& cells,
-                                         Eigen::Index num_vertices, const char* what) {
-  vtkNew<vtkIdTypeArray> offsets;
-  vtkNew<vtkIdTypeArray> connectivity;
+// Whether every offset (up to cells × corners) fits an Int32.
+bool fits_int32(Eigen::Index cells, int corners) {
+  return static_cast<std::int64_t>(cells) * corners <= std::numeric_limits<std::int32_t>::max();
+}
+
+// VTK's XML writer stores a cell array's offsets and connectivity with the arrays' own type,
+// so 32-bit storage is what makes the file's ids Int32.
+template <int N, typename IdArray>
+vtkSmartPointer<vtkCellArray> make_cells_as(const std::filesystem::path& path,
+                                            const Eigen::Matrix<int, Eigen::Dynamic, N>& cells,
+                                            Eigen::Index num_vertices, const char* what) {
+  vtkNew<IdArray> offsets;
+  vtkNew<IdArray> connectivity;
   offsets->SetNumberOfValues(cells.rows() + 1);
   connectivity->SetNumberOfValues(cells.rows() * N);
   offsets->SetValue(0, 0);
@@ -83,8 +122,20 @@ vtkSmartPointer<vtkCellArray> make_cells(const std::filesystem::path& path,
   return array;
 }
 
+template <int N>
+vtkSmartPointer<vtkCellArray> make_cells(const std::filesystem::path& path,
+                                         const Eigen::Matrix<int, Eigen::Dynamic, N>& cells,
+                                         Eigen::Index num_vertices, const char* what,
+                                         bool int32_ids) {
+  if (int32_ids && fits_int32(cells.rows(), N)) {
+    return make_cells_as<N, vtkTypeInt32Array>(path, cells, num_vertices, what);
+  }
+  return make_cells_as<N, vtkIdTypeArray>(path, cells, num_vertices, what);
+}
+
 void add_arrays(const std::filesystem::path& path, vtkDataSetAttributes* attributes,
-                const std::vector<DataArray>& arrays, Eigen::Index count, const char* what) {
+                const std::vector<DataArray>& arrays, Eigen::Index count, const char* what,
+                bool float32) {
   for (const DataArray& a : arrays) {
     if (a.name.empty()) {
       throw InputError(where(path) + "a " + std::string(what) + " array has no name");
@@ -115,6 +166,18 @@ void add_arrays(const std::filesystem::path& path, vtkDataSetAttributes* attribu
         ints->SetValue(static_cast<vtkIdType>(i), static_cast<int>(v));
       }
       array = ints;
+    } else if (float32) {
+      auto floats = vtkSmartPointer<vtkFloatArray>::New();
+      floats->SetNumberOfComponents(a.components);
+      floats->SetNumberOfValues(static_cast<vtkIdType>(expected));
+      for (std::size_t i = 0; i < expected; ++i) {
+        if (!std::isfinite(a.values[i]) || std::abs(a.values[i]) > kFloatMax) {
+          throw InputError(where(path) + std::string(what) + " array '" + a.name +
+                           "' value " + std::to_string(i) + " is not a finite Float32");
+        }
+        floats->SetValue(static_cast<vtkIdType>(i), static_cast<float>(a.values[i]));
+      }
+      array = floats;
     } else {
       auto doubles = vtkSmartPointer<vtkDoubleArray>::New();
       doubles->SetNumberOfComponents(a.components);
@@ -171,10 +234,10 @@ void write_vtp(const std::filesystem::path& path, const Eigen::MatrixX3d& vertic
                const std::vector<DataArray>& cell_data, const VtkWriteOptions& options) {
   QuietVtk quiet;
   vtkNew<vtkPolyData> data;
-  data->SetPoints(make_points(path, vertices, options.scale));
-  data->SetPolys(make_cells<3>(path, faces, vertices.rows(), "face"));
-  add_arrays(path, data->GetPointData(), point_data, vertices.rows(), "point");
-  add_arrays(path, data->GetCellData(), cell_data, faces.rows(), "cell");
+  data->SetPoints(make_points(path, vertices, options.scale, options.float32));
+  data->SetPolys(make_cells<3>(path, faces, vertices.rows(), "face", options.int32_ids));
+  add_arrays(path, data->GetPointData(), point_data, vertices.rows(), "point", options.float32);
+  add_arrays(path, data->GetCellData(), cell_data, faces.rows(), "cell", options.float32);
   add_field_data(data, options);
   write_with<vtkXMLPolyDataWriter>(path, data);
 }
@@ -184,10 +247,11 @@ void write_vtu(const std::filesystem::path& path, const Eigen::MatrixX3d& vertic
                const std::vector<DataArray>& cell_data, const VtkWriteOptions& options) {
   QuietVtk quiet;
   vtkNew<vtkUnstructuredGrid> data;
-  data->SetPoints(make_points(path, vertices, options.scale));
-  data->SetCells(VTK_TETRA, make_cells<4>(path, tets, vertices.rows(), "tetrahedron"));
-  add_arrays(path, data->GetPointData(), point_data, vertices.rows(), "point");
-  add_arrays(path, data->GetCellData(), cell_data, tets.rows(), "cell");
+  data->SetPoints(make_points(path, vertices, options.scale, options.float32));
+  data->SetCells(VTK_TETRA,
+                 make_cells<4>(path, tets, vertices.rows(), "tetrahedron", options.int32_ids));
+  add_arrays(path, data->GetPointData(), point_data, vertices.rows(), "point", options.float32);
+  add_arrays(path, data->GetCellData(), cell_data, tets.rows(), "cell", options.float32);
   add_field_data(data, options);
   write_with<vtkXMLUnstructuredGridWriter>(path, data);
 }

@@ -4,7 +4,7 @@
 /// named point and cell arrays, and `.pvd` time series that bind them to times in seconds.
 ///
 /// Files are written with VTK's own XML writers (raw appended binary: exact and fast; point
-/// coordinates as Float64), so any VTK reader opens them. Positions are written in the unit the caller chooses through
+/// coordinates as Float64 unless VtkWriteOptions::float32), so any VTK reader opens them. Positions are written in the unit the caller chooses through
 /// `VtkWriteOptions::scale` (metres by default; the bundle writes millimetres and says so in
 /// the field data `unit`). Every writer is atomic (core/file_io.h): a file appears complete
 /// or not at all.
@@ -32,6 +32,13 @@ struct VtkWriteOptions {
   std::string unit = "m"; ///< written as field data "unit" (a string array)
   double time_s = 0.0; ///< written as field data "TimeValue" (ParaView reads it)
   bool write_time = false; ///< whether to write TimeValue
+  /// Float32 point coordinates and non-integer arrays instead of Float64: half the bytes,
+  /// about 7 significant digits (6e-6 mm at 100 mm), plenty for display. Values beyond
+  /// float range are an InputError.
+  bool float32 = false;
+  /// Int32 connectivity and offsets instead of VTK's 64-bit ids (exact whenever the mesh has
+  /// fewer than 2^31 corner references; larger meshes keep 64-bit ids).
+  bool int32_ids = false;
 };
 
 /// \brief Writes a triangle surface as `.vtp`.

@@ -254,7 +254,7 @@ artimate_cli_test(info_max_rms_none SHARED ARGS ema info ${_ema}/rticulate/0025.
 # ---- example and compile (tests/cli/compile_cli_test.sh) ------------------------------------
 foreach(case default config bad_dot two_roots missing_seed unknown_coil open_tongue
         empty_recording bad_config vtk vtk_frames vtk_default bad_vtk_frames bad_vtk_every
-        skinning bad_skinning smooth_targets bad_smooth_targets fit_layout)
+        skinning bad_skinning smooth_targets bad_smooth_targets fit_layout volume_correction)
   add_test(NAME cli_compile_${case}
     COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/compile_cli_test.sh" $<TARGET_FILE:artimate>
             "${_work}/compile_${case}" ${case})

@@ -3,20 +3,12 @@
 # Each case prints what it checks and exits non-zero on failure; cases needing
 # ../shared/data print SKIPPED and exit 0 when it is absent.
 set -u
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 exe="$1"; work="$2"; shared="$3"; case="$4"
 rm -rf "$work"; mkdir -p "$work"; cd "$work" || exit 1
 
-fail() { echo "FAIL: $*"; exit 1; }
 # expect_error EXPECTED_REGEX CMD...: exit 1, one stderr line matching, nothing on stdout.
-expect_error() {
-  local re="$1"; shift
-  "$@" > out.txt 2> err.txt; local rc=$?
-  [ "$rc" -eq 1 ] || fail "exit $rc, expected 1: $*  (stderr: $(cat err.txt))"
-  [ "$(wc -l < err.txt)" -eq 1 ] || fail "expected one stderr line, got: $(cat err.txt)"
-  grep -Eq "^artimate: error: .*$re" err.txt || fail "stderr '$(cat err.txt)' !~ $re"
-  [ ! -s out.txt ] || fail "stdout not empty: $(cat out.txt)"
-}
-nothing_written() { [ ! -e "$1" ] || fail "$1 was written"; ls -a | grep -q "tmp" && fail "temporary left: $(ls -a)"; true; }
+expect_error() { expect_error_exit 1 "$@"; }
 bundle() { "$exe" --quiet compile --out out > /dev/null 2>&1 || fail "compile failed"; }
 example() { "$exe" --quiet example ex --tongue-vertices 1500 > /dev/null || fail "example failed"; }
 # A renderer for the plots when there is no display: xvfb-run if installed, else --no-plots.

@@ -201,6 +201,44 @@ m = json.load(open("o/default/manifest.json"))
 assert m["options"]["fit_layout"] is True
 PY
   ;;
+volume_correction)
+  # The embedded default with --volume-correction: V/V0 within 1 % on every frame, the
+  # summary says so, the glb carries a morph target and the dae is declared uncorrected.
+  "$exe" compile --volume-correction > out.txt 2> err.txt || fail "compile failed: $(cat err.txt)"
+  grep -q "volume correction: V/V0 .* -> 1.0000..1.0000" out.txt || fail "no correction line: $(cat out.txt)"
+  grep -q "fixed (not driven): TRoot" out.txt || fail "no fixed line: $(cat out.txt)"
+  python3 - <<'PY' || fail "bundle check"
+import json
+r = json.load(open("out/default/validation/report.json"))
+m = json.load(open("out/default/manifest.json"))
+v = r["volume_correction"]
+assert v["enabled"] and v["analysis"]["frames_not_converged"] == 0, v
+a = v["analysis"]
+assert a["ratio_before"]["min"] < 0.99, a  # LBS alone loses more than 1 %
+assert 0.99 <= a["ratio_after"]["min"] <= a["ratio_after"]["max"] <= 1.01, a
+assert v["virtual_vs_targets_rmse_mm"]["growth"] <= 0.1, v
+assert 0.99 <= r["tongue_volume"]["min_ratio"] <= r["tongue_volume"]["max_ratio"] <= 1.01, r["tongue_volume"]
+assert m["skinning"]["model.dae"] == "lbs, uncorrected", m["skinning"]
+assert m["skinning"]["virtual_coils"] == "lbs, volume-corrected", m["skinning"]
+assert m["options"]["volume_correction"] is True
+# TRoot (fixed) is no IK target: reported under "fixed", not among the driven coils.
+assert r["fixed"]["nodes"] == ["TRoot"], r.get("fixed")
+assert all(c["name"] != "TRoot" for c in r["virtual_vs_targets"]["coils"])
+assert r["ik"]["unreached_targets"] == 0, r["ik"]
+b = open("out/default/model.glb", "rb").read()
+g = json.loads(b[20:20 + int.from_bytes(b[12:16], "little")])
+tongue = [n for n in g["nodes"] if n.get("name") == "tongue"][0]
+assert len(g["meshes"][tongue["mesh"]]["primitives"][0]["targets"]) == 2  # inflate, deflate
+assert sum(c["target"]["path"] == "weights" for c in g["animations"][0]["channels"]) == 1
+PY
+  # Without the flag the same bundle is uncorrected and says so.
+  "$exe" -q compile --force || fail "compile without the flag failed"
+  python3 -c "
+import json
+r = json.load(open('out/default/validation/report.json'))
+assert r['volume_correction'] == {'enabled': False}, r['volume_correction']
+" || fail "uncorrected report"
+  ;;
 *) fail "unknown case $case" ;;
 esac
 echo "ok: $case"

@@ -3,28 +3,11 @@
 # mesh_cli_test.sh ARTIMATE WORKDIR SHARED_DATA CASE). Inputs are made here (python3's
 # struct module writes the volumes); each case exits non-zero on failure.
 set -u
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 exe="$1"; work="$2"; shared="$3"; case="$4"
 rm -rf "$work"; mkdir -p "$work"; cd "$work" || exit 1
 
-fail() { echo "FAIL: $*"; exit 1; }
-# expect_error EXIT REGEX CMD...: that exit code, one stderr line matching (usage errors, exit
-# 2, add a second line pointing at --help), nothing on stdout.
-expect_error() {
-  local want="$1" re="$2"; shift 2
-  "$@" > out.txt 2> err.txt; local rc=$?
-  [ "$rc" -eq "$want" ] || fail "exit $rc, expected $want: $*  (stderr: $(cat err.txt))"
-  local lines=1
-  [ "$want" -eq 2 ] && lines=2
-  [ "$(wc -l < err.txt)" -eq "$lines" ] || fail "expected $lines stderr lines, got: $(cat err.txt)"
-  head -1 err.txt | grep -Eq "^artimate: error: .*$re" || fail "stderr '$(cat err.txt)' !~ $re"
-  [ ! -s out.txt ] || fail "stdout not empty: $(cat out.txt)"
-}
-# nothing_written FILE...: none of the files exist, and no temporary file is left.
-nothing_written() {
-  for f in "$@"; do [ ! -e "$f" ] || fail "$f was written"; done
-  ls -a | grep -Eq '\.tmp|tmp\.' && fail "temporary files left: $(ls -a)"
-  return 0
-}
+expect_error() { expect_error_exit "$@"; }
 need_shared() { [ -d "$shared/models/artisynth" ] || { echo "shared data absent: skipped"; exit 0; }; }
 
 # label_volume FILE.mha: 40×36×30 uint8 MetaImage, 1 mm (1.5 mm slices), label 1 a ball of

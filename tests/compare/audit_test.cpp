@@ -349,6 +349,90 @@ TEST(AuditTest, corrected_mode_holds_the_volume) {
   EXPECT_EQ(a.modes[1].correction_failures, 0u);
 }
 
+TEST(AuditTest, per_frame_statistics_match_an_independent_serial_pass) {
+  // The audit's tet pass keeps four interleaved lanes and its scatter pass four copies of
+  // each accumulator; an independent serial pass over pose()'s J gives the same counts, the
+  // same first worst tet, and the same sums to rounding. On a mesh above 16,384 tets (the
+  // binned quantile path) and a small one.
+  const CapsuleRig& c = capsule_rig();
+  mesh::TetrahedralizeOptions to;
+  to.max_volume = 2e-10;
+  const mesh::TetMesh fine = mesh::tetrahedralize(c.surface, to);
+  const rig::SkinWeights fine_w = rig::tet_weights(fine, c.surface_weights);
+  const rig::Animation anim =
+      animation_of({twist(c.armature, kPi / 2), twist(c.armature, 0.9 * kPi), rig::rest_pose(c.armature)});
+  for (const auto& [tets, w] : {std::pair{&fine, &fine_w}, std::pair{&c.tets, &c.weights}}) {
+    compare::AuditOptions o = modes_options({kLbs});
+    o.histogram_bins = 37;
+    o.histogram_min = 0.2;
+    o.histogram_max = 1.3;
+    const compare::VolumeAuditor auditor(*tets, c.armature, *w, o);
+    const compare::VolumeAudit a = auditor.audit(anim);
+    const Eigen::VectorXd& v0 = auditor.rest_tet_volumes();
+    std::vector<std::uint64_t> counts(37, 0);
+    std::uint64_t below = 0, above = 0;
+    for (std::size_t f = 0; f < anim.frames.size(); ++f) {
+      const compare::PosedTets p = auditor.pose(anim.frames[f], kLbs);
+      const compare::FrameAudit& fa = a.modes[0].frames[f];
+      Eigen::Index worst = 0, inverted = 0;
+      double total = 0.0;
+      std::vector<double> region(a.regions.size(), 0.0);
+      for (Eigen::Index t = 0; t < p.j.size(); ++t) {
+        if (p.j[t] < p.j[worst]) {
+          worst = t;
+        }
+        inverted += p.j[t] <= 0.0 ? 1 : 0;
+        total += p.j[t] * v0[t];
+        region[static_cast<std::size_t>(a.tet_region[t])] += p.j[t] * v0[t];
+        if (p.j[t] < 0.2) {
+          ++below;
+        } else if (p.j[t] >= 1.3) {
+          ++above;
+        } else {
+          ++counts[std::min<std::size_t>(static_cast<std::size_t>((p.j[t] - 0.2) * (37.0 / (1.3 - 0.2))), 36)];
+        }
+      }
+      EXPECT_EQ(fa.worst_tet, worst);
+      EXPECT_EQ(fa.j.min, p.j[worst]);
+      EXPECT_EQ(fa.j.max, p.j.maxCoeff());
+      EXPECT_EQ(fa.num_inverted, inverted);
+      EXPECT_NEAR(fa.ratio, total / a.rest_volume_m3, 1e-14);
+      for (std::size_t r = 0; r < region.size(); ++r) {
+        EXPECT_NEAR(fa.region_ratios[r], region[r] / a.regions[r].rest_volume_m3, 1e-14);
+      }
+    }
+    EXPECT_GT(a.modes[0].inverted_tet_frames + below + above, 0u); // the ranges are exercised
+    EXPECT_EQ(a.modes[0].j_histogram.counts, counts);
+    EXPECT_EQ(a.modes[0].j_histogram.below, below);
+    EXPECT_EQ(a.modes[0].j_histogram.above, above);
+  }
+}
+
+TEST(AuditTest, corrected_interior_is_the_harmonic_extension_of_the_surface_correction) {
+  // The corrected mode carries the interior by its own sweep of the interior Laplacian's
+  // factor (three coordinates at once); rig::harmonic_extension() solves the same system
+  // with Eigen's SimplicialLDLT.
+  const CapsuleRig& c = capsule_rig();
+  compare::AuditMode corrected = kLbs;
+  corrected.corrected = true;
+  compare::AuditOptions o = modes_options({corrected});
+  o.correction_anchors.resize(1, 3);
+  o.correction_anchors.row(0) = Eigen::RowVector3d(0.055, 0.0, 0.005);
+  const compare::VolumeAuditor auditor(c.tets, c.armature, c.weights, o);
+  const rig::Pose pose = twist(c.armature, kPi / 2);
+  const compare::PosedTets p = auditor.pose(pose, corrected);
+  const Eigen::MatrixX3d skinned = rig::skin_vertices(c.tets.vertices, c.weights, c.armature, pose);
+  const Eigen::Index ns = c.tets.num_surface_vertices;
+  ASSERT_GT(c.tets.num_interior_vertices(), 0);
+  const Eigen::MatrixXd d = p.vertices.topRows(ns) - skinned.topRows(ns);
+  EXPECT_GT(d.norm(), 1e-5); // the correction moved the surface
+  const Eigen::MatrixXd ext = rig::harmonic_extension(c.tets, d);
+  const Eigen::MatrixXd interior = p.vertices.bottomRows(c.tets.num_interior_vertices()) -
+                                   skinned.bottomRows(c.tets.num_interior_vertices());
+  EXPECT_LE((interior - ext.bottomRows(c.tets.num_interior_vertices())).cwiseAbs().maxCoeff(),
+            1e-12 * d.cwiseAbs().maxCoeff());
+}
+
 TEST(AuditTest, threads_and_frame_selection_do_not_change_results) {
   const CapsuleRig& c = capsule_rig();
   std::vector<rig::Pose> poses;

@@ -383,5 +383,55 @@ TEST(ShapeTest, rejects_bad_input_without_changing_it) {
   EXPECT_EQ(s.mesh.faces, before.faces);
 }
 
+// The per-frame path (ShapeReference's precomputed edge topology) gives what the one-off
+// functions give, and the asymmetry magnitude is the brute-force distance to the mirrored
+// triangles on a strongly deformed pose.
+TEST(ShapeTest, per_frame_measures_match_one_off_functions_and_brute_force) {
+  const double r = 0.01;
+  const mesh::SurfaceMesh sphere = test::icosphere(3, r);
+  const ShapeReference ref(sphere, given_plane());
+  const ShapeReference copy = ref; // copies share the precomputed data
+  Eigen::MatrixX3d posed = sphere.vertices;
+  for (Eigen::Index i = 0; i < posed.rows(); ++i) {
+    const Eigen::Vector3d p = sphere.vertices.row(i).transpose();
+    // Left side pushed out by up to 4 mm, the whole surface sheared and shifted by 3 mm.
+    posed(i, 1) += p.y() > 0.0 ? 0.4 * p.y() : 0.0;
+    posed(i, 0) += 0.3 * p.z() + 0.003;
+  }
+  const ShapeFrame f = shape_measures(copy, posed);
+  const Eigen::VectorXd one_off = asymmetry_mm(posed, sphere.faces, ref.plane());
+  const Eigen::VectorXd curvature = mean_curvature(posed, sphere.faces);
+  ASSERT_EQ(f.asymmetry_mm.size(), posed.rows());
+  for (Eigen::Index i = 0; i < posed.rows(); ++i) {
+    EXPECT_NEAR(f.asymmetry_mm[i], one_off[i], 1e-12) << i;
+    EXPECT_EQ(f.mean_curvature[i], curvature[i]) << i;
+    double best = std::numeric_limits<double>::infinity();
+    for (Eigen::Index t = 0; t < sphere.faces.rows(); ++t) {
+      Eigen::Vector3d c[3];
+      for (int k = 0; k < 3; ++k) {
+        c[k] = ref.plane().reflect(posed.row(sphere.faces(t, k)).transpose());
+      }
+      best = std::min(best, test::point_triangle_distance(posed.row(i).transpose(), c[0], c[1],
+                                                          c[2]));
+    }
+    EXPECT_NEAR(std::abs(f.asymmetry_mm[i]), 1e3 * best, 1e-9) << i;
+  }
+  EXPECT_GT(f.asymmetry_mm.maxCoeff(), 1.0); // the pushed side bulges
+}
+
+// A face that collapses in a pose: its edges stop counting, as in the one-off function.
+TEST(ShapeTest, per_frame_curvature_handles_a_collapsed_face) {
+  const mesh::SurfaceMesh sphere = test::icosphere(2, 0.01);
+  const ShapeReference ref(sphere, given_plane());
+  Eigen::MatrixX3d posed = sphere.vertices;
+  const int a = sphere.faces(5, 0), b = sphere.faces(5, 1);
+  posed.row(a) = posed.row(b);
+  const ShapeFrame f = shape_measures(ref, posed);
+  const Eigen::VectorXd h = mean_curvature(posed, sphere.faces);
+  for (Eigen::Index i = 0; i < h.size(); ++i) {
+    EXPECT_EQ(f.mean_curvature[i], h[i]) << i;
+  }
+}
+
 } // namespace
 } // namespace artimate::compare

@@ -15,6 +15,26 @@ TEST(TextTest, split_keeps_empty_fields) {
   EXPECT_EQ(f[3], "");
 }
 
+TEST(TextTest, detect_csv_separator_takes_first_candidate_present) {
+  EXPECT_EQ(detect_csv_separator("name,x,y,z"), ',');
+  EXPECT_EQ(detect_csv_separator("name;x;y;z"), ';');
+  EXPECT_EQ(detect_csv_separator("name\tx\ty\tz"), '\t');
+  // ',' wins over ';' and tab wherever they stand; no separator at all reads as ','.
+  EXPECT_EQ(detect_csv_separator("a;b\tc,d"), ',');
+  EXPECT_EQ(detect_csv_separator("a\tb;c"), ';');
+  EXPECT_EQ(detect_csv_separator("name"), ',');
+  EXPECT_EQ(detect_csv_separator(""), ',');
+}
+
+TEST(TextTest, is_blank_or_comment_after_trimming) {
+  EXPECT_TRUE(is_blank_or_comment(""));
+  EXPECT_TRUE(is_blank_or_comment(" \t\r"));
+  EXPECT_TRUE(is_blank_or_comment("# note"));
+  EXPECT_TRUE(is_blank_or_comment("   #indented"));
+  EXPECT_FALSE(is_blank_or_comment("a,#b"));
+  EXPECT_FALSE(is_blank_or_comment(" x"));
+}
+
 TEST(TextTest, split_lines_handles_crlf_and_missing_final_newline) {
   const auto l = split_lines("a\r\nb\nc");
   ASSERT_EQ(l.size(), 3u);

@@ -46,7 +46,9 @@ function(export_check name)
   endforeach()
 endfunction()
 
-foreach(sample tube default)
+# *_vc: the same models with the tongue's volume correction as a glTF morph target (a
+# `weights` channel); COLLADA is written uncorrected.
+foreach(sample tube default tube_vc default_vc)
   # The schema imports the W3C's xml.xsd by URL: a catalog resolves it locally (no network).
   export_check(collada_xsd_${sample}
     COMMAND ${CMAKE_COMMAND} -E env XML_CATALOG_FILES=${_checks}/xml-catalog.xml
@@ -71,11 +73,18 @@ foreach(sample tube default)
     REQUIRES "${ARTIMATE_NODE}" "${ARTIMATE_GLTF_VALIDATOR}/package.json")
 endforeach()
 
-# Blender round trips: import, pose every frame, compare with rig::skin_vertices (0.01 mm).
-foreach(format dae glb)
-  export_check(blender_${format}_default
+# Blender round trips: import, pose every frame, compare with rig::skin_vertices (0.01 mm);
+# default_vc.glb against the corrected vertices skin(rest + α·D).
+foreach(format dae glb dae_vc glb_vc)
+  if(format MATCHES "_vc$")
+    string(REPLACE "_vc" "" format "${format}")
+    set(_sample default_vc)
+  else()
+    set(_sample default)
+  endif()
+  export_check(blender_${format}_${_sample}
     COMMAND ${CMAKE_COMMAND} -DBLENDER=${ARTIMATE_BLENDER} -DSCRIPT=${_checks}/blender_roundtrip.py
-            -DCOMPARE=$<TARGET_FILE:export_write_sample> -DSAMPLE=default -DFORMAT=${format}
+            -DCOMPARE=$<TARGET_FILE:export_write_sample> -DSAMPLE=${_sample} -DFORMAT=${format}
             -DDIR=${_samples} -P ${_checks}/blender_roundtrip.cmake
     REQUIRES "${ARTIMATE_BLENDER}" LABELS blender TIMEOUT 300)
 endforeach()
@@ -130,6 +139,53 @@ if(TARGET artimate)
       set_tests_properties(export_compile_${t} PROPERTIES DISABLED TRUE)
     endif()
   endforeach()
+endif()
+
+# `artimate compile --volume-correction` of the embedded default: model.glb carries the
+# correction as a morph target with a weights channel (validator: 0 errors and warnings;
+# Blender plays it as the file defines, morph then skin), model.dae stays uncorrected, and
+# the manifest and report say so.
+if(TARGET artimate)
+  set(_vc_bundle "${CMAKE_CURRENT_BINARY_DIR}/compile-vc/default")
+  add_test(NAME export_compile_vc_default
+           COMMAND artimate --quiet compile --volume-correction
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/compile-vc --force)
+  set_tests_properties(export_compile_vc_default PROPERTIES LABELS export TIMEOUT 300
+                       FIXTURES_SETUP export_compiled_vc)
+  add_test(NAME export_compile_vc_bundle
+    COMMAND python3 -c "
+import json, sys
+b = sys.argv[1]
+m = json.load(open(b + '/manifest.json'))
+r = json.load(open(b + '/validation/report.json'))
+assert m['options']['volume_correction'] is True, m['options']
+assert m['skinning']['model.dae'] == 'lbs, uncorrected', m['skinning']
+assert 'morph target' in m['skinning']['model.glb'], m['skinning']
+v = r['volume_correction']
+assert v['enabled'] and v['analysis']['frames_not_converged'] == 0, v
+assert abs(v['analysis']['ratio_after']['min'] - 1) <= 0.01 and abs(v['analysis']['ratio_after']['max'] - 1) <= 0.01, v
+assert v['virtual_vs_targets_rmse_mm']['growth'] <= 0.1, v
+g = json.loads(open(b + '/model.glb', 'rb').read()[20:20 + int.from_bytes(open(b + '/model.glb', 'rb').read()[12:16], 'little')])
+assert any(c['target']['path'] == 'weights' for c in g['animations'][0]['channels']), 'no weights channel'
+print('volume-corrected bundle ok')
+" ${_vc_bundle})
+  add_test(NAME export_compile_vc_gltf_validator
+    COMMAND ${ARTIMATE_NODE} ${_checks}/validate_gltf.js ${_vc_bundle}/model.glb --no-warnings
+            --validator ${ARTIMATE_GLTF_VALIDATOR})
+  add_test(NAME export_compile_vc_blender_glb
+    COMMAND ${CMAKE_COMMAND} -DBLENDER=${ARTIMATE_BLENDER} -DSCRIPT=${_checks}/blender_roundtrip.py
+            -DCOMPARE=$<TARGET_FILE:export_write_sample> -DMODEL=${_vc_bundle}/model.glb
+            -P ${_checks}/blender_roundtrip.cmake)
+  set_tests_properties(export_compile_vc_bundle export_compile_vc_gltf_validator
+                       PROPERTIES LABELS export TIMEOUT 120 FIXTURES_REQUIRED export_compiled_vc)
+  set_tests_properties(export_compile_vc_blender_glb PROPERTIES LABELS "export;blender"
+                       TIMEOUT 300 FIXTURES_REQUIRED export_compiled_vc)
+  if(NOT ARTIMATE_BLENDER)
+    set_tests_properties(export_compile_vc_blender_glb PROPERTIES DISABLED TRUE)
+  endif()
+  if(NOT ARTIMATE_NODE OR NOT EXISTS "${ARTIMATE_GLTF_VALIDATOR}/package.json")
+    set_tests_properties(export_compile_vc_gltf_validator PROPERTIES DISABLED TRUE)
+  endif()
 endif()
 
 # The same checks on a compile of the real ArtiSynth head-and-neck model (../shared/data:

@@ -335,6 +335,9 @@ inline std::vector<Eigen::Matrix4d> node_globals(const tinygltf::Model& m, std::
     require(m.nodes[n].matrix.empty(), "node " + std::to_string(n) + " has a matrix");
   }
   for (const tinygltf::AnimationChannel& ch : m.animations.at(0).channels) {
+    if (ch.target_path == "weights") {
+      continue; // morph target weights: see morph_weights()
+    }
     const tinygltf::AnimationSampler& sm = m.animations[0].samplers.at(std::size_t(ch.sampler));
     const std::vector<double> out = read_accessor(m, sm.output);
     const std::size_t w = ch.target_path == "rotation" ? 4 : 3;
@@ -359,7 +362,26 @@ inline std::vector<Eigen::Matrix4d> node_globals(const tinygltf::Model& m, std::
   return global;
 }
 
-/// Posed vertices (glTF frame) of mesh node `node` at keyframe k, skinned from the file.
+/// Morph target weights of mesh node `node` at keyframe k: the animation's `weights` channel
+/// for the node, else the mesh's default weights, else zeros (one per target).
+inline std::vector<double> morph_weights(const tinygltf::Model& m, int node, std::size_t k) {
+  const tinygltf::Mesh& mesh = m.meshes.at(std::size_t(m.nodes.at(std::size_t(node)).mesh));
+  const std::size_t nt = mesh.primitives.at(0).targets.size();
+  std::vector<double> w = mesh.weights;
+  w.resize(nt, 0.0);
+  for (const tinygltf::AnimationChannel& ch : m.animations.at(0).channels) {
+    if (ch.target_path == "weights" && ch.target_node == node) {
+      const tinygltf::AnimationSampler& sm = m.animations[0].samplers.at(std::size_t(ch.sampler));
+      const std::vector<double> out = read_accessor(m, sm.output);
+      require(out.size() >= nt * (k + 1), "weights channel too short");
+      w.assign(out.begin() + std::ptrdiff_t(nt * k), out.begin() + std::ptrdiff_t(nt * (k + 1)));
+    }
+  }
+  return w;
+}
+
+/// Posed vertices (glTF frame) of mesh node `node` at keyframe k, morphed then skinned from
+/// the file (glTF's order).
 inline Eigen::MatrixX3d glb_posed(const tinygltf::Model& m, int node, std::size_t k) {
   const tinygltf::Node& n = m.nodes.at(std::size_t(node));
   const tinygltf::Primitive& prim = m.meshes.at(std::size_t(n.mesh)).primitives.at(0);
@@ -368,6 +390,16 @@ inline Eigen::MatrixX3d glb_posed(const tinygltf::Model& m, int node, std::size_
   Eigen::MatrixX3d v(nv, 3);
   for (Eigen::Index i = 0; i < nv; ++i) {
     v.row(i) << pos[std::size_t(3 * i)], pos[std::size_t(3 * i + 1)], pos[std::size_t(3 * i + 2)];
+  }
+  const std::vector<double> mw = morph_weights(m, node, k);
+  for (std::size_t t = 0; t < prim.targets.size(); ++t) {
+    const std::vector<double> d = read_accessor(m, prim.targets[t].at("POSITION"));
+    require(d.size() == pos.size(), "morph target size");
+    for (Eigen::Index i = 0; i < nv; ++i) {
+      for (int c = 0; c < 3; ++c) {
+        v(i, c) += mw[t] * d[std::size_t(3 * i + c)];
+      }
+    }
   }
   if (n.skin < 0) {
     return v;

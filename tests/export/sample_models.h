@@ -8,6 +8,8 @@
 #include "data/default_model.h"
 #include "rig/armature.h"
 #include "rig/export.h"
+#include "rig/skinning.h"
+#include "rig/volume_correction.h"
 #include "rig/weights.h"
 
 #include <Eigen/Geometry>
@@ -159,6 +161,52 @@ inline rig::SkinnedModel default_sample() {
     // TRoot is attached to the jaw: the root bone starts where the jaw carries it.
     m.animation.frames.push_back(fk_pose(m.armature, local, stretch, jaw, jaw));
   }
+  return m;
+}
+
+/// `m` with a volume correction of part `part` (rig/volume_correction.h) anchored at the
+/// armature's bone tails, α solved per frame under LBS along the skinned rest morph target D
+/// so that skin(rest + α·D) is the corrected frame; exported as pipeline/compile.cpp does:
+/// two targets ±s·D ("volume_correction_inflate"/"_deflate") weighted max(±α, 0)/s. `corrected`, when given, receives those frames.
+inline rig::SkinnedModel with_volume_correction(rig::SkinnedModel m, int part,
+                                                std::vector<Eigen::MatrixX3d>* corrected = nullptr) {
+  const mesh::SurfaceMesh& rest = m.parts.at(std::size_t(part));
+  Eigen::MatrixX3d anchors(Eigen::Index(m.armature.bones.size()), 3);
+  for (std::size_t b = 0; b < m.armature.bones.size(); ++b) {
+    anchors.row(Eigen::Index(b)) = m.armature.bones[b].tail.transpose();
+  }
+  const rig::VolumeCorrector corrector(rest, anchors);
+  const Eigen::MatrixX3d& d = corrector.rest_morph_target();
+  const rig::SkinWeights& w = *m.weights.at(std::size_t(part));
+  std::vector<double> alpha;
+  for (const rig::Pose& pose : m.animation.frames) {
+    Eigen::MatrixX3d posed = rig::skin_vertices(rest.vertices, w, m.armature, pose);
+    const Eigen::MatrixX3d directions =
+        rig::skin_vertices(rest.vertices + d, w, m.armature, pose) - posed;
+    Eigen::MatrixX3d shift;
+    const rig::VolumeCorrectionFrame f = corrector.correct_along(posed, directions, shift);
+    alpha.push_back(f.converged ? f.alpha_m : 0.0);
+    if (corrected) {
+      corrected->push_back(posed);
+    }
+  }
+  // As pipeline/compile.cpp exports it: ±s·D with weights max(±α, 0)/s in [0, 1].
+  double s = 0.0;
+  for (const double a : alpha) {
+    s = std::max(s, std::abs(a));
+  }
+  s = s > 0.0 ? s : 1e-3;
+  for (const double sign : {1.0, -1.0}) {
+    rig::SkinnedModel::MorphTarget mt;
+    mt.name = sign > 0 ? "volume_correction_inflate" : "volume_correction_deflate";
+    mt.part = part;
+    mt.displacements = (sign * s) * d;
+    for (const double a : alpha) {
+      mt.weights.push_back(std::max(0.0, sign * a) / s);
+    }
+    m.morph_targets.push_back(std::move(mt));
+  }
+  m.name += "_vc";
   return m;
 }
 

@@ -48,12 +48,19 @@ SkinnedModel sample(const std::string& name) {
   if (name == "default") {
     return artimate::test::default_sample();
   }
-  throw std::runtime_error("unknown sample '" + name + "' (expected tube or default)");
+  if (name == "tube_vc") {
+    return artimate::test::with_volume_correction(artimate::test::tube_sample(), 0);
+  }
+  if (name == "default_vc") {
+    return artimate::test::with_volume_correction(artimate::test::default_sample(), 0);
+  }
+  throw std::runtime_error("unknown sample '" + name +
+                           "' (expected tube, default, tube_vc or default_vc)");
 }
 
 int write(const std::filesystem::path& dir) {
   std::filesystem::create_directories(dir);
-  for (const std::string name : {"tube", "default"}) {
+  for (const std::string name : {"tube", "default", "tube_vc", "default_vc"}) {
     const SkinnedModel m = sample(name);
     artimate::rig::write_collada(m, dir / (name + ".dae"));
     artimate::rig::write_gltf(m, dir / (name + ".glb"));
@@ -152,6 +159,12 @@ int compare(const std::string& name, const std::string& format, const std::files
     std::map<std::string, Eigen::MatrixX3d> out;
     for (std::size_t p = 0; p < m.parts.size(); ++p) {
       Eigen::MatrixX3d v = m.parts[p].vertices;
+      // glTF morphs before skinning; COLLADA carries no morph target (written uncorrected).
+      for (const SkinnedModel::MorphTarget& t : m.morph_targets) {
+        if (format == "glb" && t.part == static_cast<int>(p)) {
+          v += t.weights[k] * t.displacements;
+        }
+      }
       if (m.weights[p]) {
         v = artimate::rig::skin_vertices(v, *m.weights[p], m.armature, m.animation.frames[k]);
       }

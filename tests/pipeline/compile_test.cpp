@@ -77,11 +77,14 @@ TEST(CompileTest, produce_writes_nothing_and_compile_writes_what_it_produced) {
   }
   ASSERT_GE(p.tongue_part, 0);
   EXPECT_EQ(p.part_bindings[static_cast<std::size_t>(p.tongue_part)], PartBinding::skinned);
-  // Columns: the tongue nodes, then the jaw.
-  ASSERT_EQ(p.coil_names.size(), p.num_tongue_coils + 1);
+  // Columns: the tongue nodes (IK targets), the fixed node with a coil (TRoot), the jaw.
+  ASSERT_EQ(p.num_fixed_coils, 1u);
+  ASSERT_EQ(p.coil_names.size(), p.num_tongue_coils + p.num_fixed_coils + 1);
+  EXPECT_EQ(p.coil_names[p.num_tongue_coils], "TRoot");
   EXPECT_EQ(p.coil_names.back(), "Jaw");
   EXPECT_EQ(p.coil_channels.back(), "Jaw");
-  EXPECT_EQ(p.virtual_coil_rest.rows(), static_cast<Eigen::Index>(p.num_tongue_coils));
+  EXPECT_EQ(p.virtual_coil_rest.rows(),
+            static_cast<Eigen::Index>(p.num_tongue_coils + p.num_fixed_coils));
   for (const Trajectories* t : {&p.coils, &p.targets, &p.virtual_coils}) {
     ASSERT_EQ(t->size(), F);
     for (const auto& row : *t) {
@@ -439,4 +442,197 @@ TEST(CompileTest, write_vtk_series_checks_its_inputs_and_names_files_safely) {
   EXPECT_EQ(files.back(), "model.pvd");
   EXPECT_TRUE(fs::is_regular_file(tmp / "vtk" / "___upper_jaw_000000.vtp"));
   EXPECT_NE(read_file(tmp / "vtk" / "model.pvd").find("name=\"../upper jaw\""), std::string::npos);
+}
+
+// ---- fixed nodes ------------------------------------------------------------------------
+
+TEST(CompileTest, a_fixed_node_with_a_coil_is_no_ik_target_and_is_reported_as_fixed) {
+  test::ScratchDir tmp;
+  const Config config = small_example(tmp);
+  const Production p = produce(config);
+  const std::size_t T = p.num_tongue_coils;
+  // TRoot (fixed=true in the default armature) has a coil but is not among the IK columns.
+  for (std::size_t k = 0; k < T; ++k) {
+    EXPECT_NE(p.coil_names[k], "TRoot");
+  }
+  ASSERT_EQ(p.num_fixed_coils, 1u);
+  EXPECT_EQ(p.coil_names[T], "TRoot");
+  EXPECT_EQ(p.coil_channels[T], "TRoot");
+  for (const auto& row : p.ik_residuals_m) {
+    ASSERT_EQ(row.size(), T); // residuals only for the driven nodes
+  }
+  EXPECT_EQ(p.report["ik"]["unreached_targets"], 0);
+  // Fidelity tables list the driven coils and the jaw only; "fixed" has TRoot's virtual coil
+  // against its measured coil, recomputed here from the trajectories.
+  for (const char* table : {"virtual_vs_targets", "virtual_vs_coils"}) {
+    for (const auto& c : p.report[table]["coils"]) {
+      EXPECT_NE(c["name"], "TRoot") << table;
+    }
+  }
+  const nlohmann::json& fixed = p.report["fixed"];
+  ASSERT_TRUE(fixed.is_object());
+  EXPECT_EQ(fixed["nodes"], nlohmann::json::array({"TRoot"}));
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (std::size_t f = 0; f < p.coils.size(); ++f) {
+    if (p.coils[f][T].allFinite()) {
+      sum += (p.coils[f][T] - p.virtual_coils[f][T]).squaredNorm();
+      ++n;
+    }
+  }
+  ASSERT_GT(n, 0u);
+  const nlohmann::json& c = fixed["virtual_vs_coils"]["coils"][0];
+  EXPECT_EQ(c["name"], "TRoot");
+  EXPECT_NEAR(c["rmse_mm"].get<double>(), std::sqrt(sum / double(n)) * 1e3, 1e-9);
+  const CompileResult r = compile(config);
+  EXPECT_NE(r.summary.find("fixed (not driven): TRoot"), std::string::npos) << r.summary;
+  EXPECT_NE(r.summary.find(" 0 unreached target samples"), std::string::npos) << r.summary;
+}
+
+// ---- volume correction ------------------------------------------------------------------
+
+namespace {
+
+/// RMSE (mm) of the driven virtual coils (IK columns and the jaw) against the targets.
+double driven_rmse_mm(const Production& p) {
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (std::size_t f = 0; f < p.targets.size(); ++f) {
+    for (std::size_t c = 0; c < p.coil_names.size(); ++c) {
+      const bool fixed = c >= p.num_tongue_coils && c < p.num_tongue_coils + p.num_fixed_coils;
+      if (!fixed && p.targets[f][c].allFinite() && p.virtual_coils[f][c].allFinite()) {
+        sum += (p.targets[f][c] - p.virtual_coils[f][c]).squaredNorm();
+        ++n;
+      }
+    }
+  }
+  return std::sqrt(sum / double(n)) * 1e3;
+}
+
+} // namespace
+
+TEST(CompileTest, volume_correction_holds_the_volume_within_1_percent_at_0_1_mm_rmse_cost) {
+  // The embedded default, as `artimate compile` generates it.
+  test::ScratchDir tmp;
+  write_example(tmp / "ex", {});
+  Config config = read_config(tmp / "ex" / "artimate.toml");
+  config.out_dir = tmp / "out";
+  EXPECT_FALSE(config.volume_correction); // off by default
+  const Production plain = produce(config);
+  config.volume_correction = true;
+  const Production p = produce(config);
+  ASSERT_TRUE(p.volume_corrected);
+  const std::size_t F = p.model.animation.frames.size();
+  ASSERT_EQ(p.tongue_volumes_m3.size(), F);
+
+  // Uncorrected LBS loses more than 1 % somewhere (the test bites); corrected, no frame does.
+  double plain_worst = 0.0, worst = 0.0;
+  for (std::size_t f = 0; f < F; ++f) {
+    plain_worst = std::max(plain_worst, std::abs(plain.tongue_volumes_m3[f] / plain.tongue_rest_volume_m3 - 1));
+    worst = std::max(worst, std::abs(p.tongue_volumes_m3[f] / p.tongue_rest_volume_m3 - 1));
+  }
+  EXPECT_GT(plain_worst, 0.01);
+  EXPECT_LE(worst, 0.01);
+  EXPECT_LT(worst, 1e-9);
+  // Recomputed independently from the skinned frames: skin(rest) + α (skin(rest + D) − skin(rest)).
+  const auto t = static_cast<std::size_t>(p.tongue_part);
+  const compare::VolumeMeter volume(p.model.parts[t]);
+  for (std::size_t f = 0; f < F; f += 97) {
+    const Eigen::MatrixX3d a = rig::skin_vertices(p.model.parts[t].vertices, *p.model.weights[t],
+                                                  p.model.armature, p.model.animation.frames[f]);
+    const Eigen::MatrixX3d b =
+        rig::skin_vertices(p.model.parts[t].vertices + p.volume_correction_morph,
+                           *p.model.weights[t], p.model.armature, p.model.animation.frames[f]);
+    const Eigen::MatrixX3d c = a + p.volume_correction_alpha_m[f] * (b - a);
+    EXPECT_NEAR(volume(c) / p.tongue_rest_volume_m3, 1.0, 1e-9) << "frame " << f;
+  }
+
+  // Virtual-coil RMSE against the targets grows by at most 0.1 mm.
+  const double growth = driven_rmse_mm(p) - driven_rmse_mm(plain);
+  EXPECT_LE(growth, 0.1);
+  EXPECT_NEAR(p.report["volume_correction"]["virtual_vs_targets_rmse_mm"]["growth"].get<double>(),
+              growth, 1e-9);
+  // The IK and hence the exported animation do not change.
+  ASSERT_EQ(plain.model.animation.frames.size(), F);
+  EXPECT_TRUE(plain.model.animation.frames[F / 2].bones[0].head.isApprox(
+      p.model.animation.frames[F / 2].bones[0].head, 0.0));
+
+  const nlohmann::json& vc = p.report["volume_correction"];
+  EXPECT_EQ(vc["analysis"]["frames_not_converged"], 0);
+  EXPECT_GT(vc["analysis"]["max_abs_alpha_mm"].get<double>(), 0.0);
+  EXPECT_NEAR(vc["analysis"]["ratio_before"]["min"].get<double>(),
+              plain.validation.tongue_volume->min_ratio, 1e-12);
+  EXPECT_NEAR(vc["analysis"]["ratio_after"]["min"].get<double>(), 1.0, 1e-9);
+  EXPECT_NEAR(vc["analysis"]["ratio_after"]["max"].get<double>(), 1.0, 1e-9);
+  EXPECT_EQ(p.manifest["skinning"]["model.dae"], "lbs, uncorrected");
+  EXPECT_EQ(p.manifest["skinning"]["virtual_coils"], "lbs, volume-corrected");
+  EXPECT_EQ(p.manifest["options"]["volume_correction"], true);
+  EXPECT_EQ(plain.report["volume_correction"]["enabled"], false);
+
+  // The export: two morph targets ±s·D on the tongue, weights in [0, 1] summing (signed)
+  // to α·D; LBS of rest + α·D is the corrected analysis tongue (LBS is affine in the rest
+  // position).
+  ASSERT_EQ(p.model.morph_targets.size(), 2u);
+  for (const auto& mt : p.model.morph_targets) {
+    EXPECT_EQ(mt.part, p.tongue_part);
+    ASSERT_EQ(mt.weights.size(), F);
+  }
+  double worst_d = 0.0;
+  for (std::size_t f = 0; f < F; f += 13) {
+    Eigen::MatrixX3d morph = Eigen::MatrixX3d::Zero(p.volume_correction_morph.rows(), 3);
+    for (const auto& mt : p.model.morph_targets) {
+      EXPECT_GE(mt.weights[f], 0.0);
+      EXPECT_LE(mt.weights[f], 1.0);
+      morph += mt.weights[f] * mt.displacements;
+    }
+    worst_d = std::max(worst_d, (morph - p.volume_correction_alpha_m[f] * p.volume_correction_morph)
+                                    .cwiseAbs().maxCoeff());
+    const Eigen::MatrixX3d exported = rig::skin_vertices(
+        p.model.parts[t].vertices + morph, *p.model.weights[t], p.model.armature,
+        p.model.animation.frames[f]);
+    EXPECT_NEAR(volume(exported) / p.tongue_rest_volume_m3, 1.0, 1e-9) << "frame " << f;
+  }
+  EXPECT_LT(worst_d, 1e-15);
+}
+
+TEST(CompileTest, volume_corrected_vtk_and_glb_carry_the_corrected_tongue) {
+  test::ScratchDir tmp;
+  Config config = small_example(tmp);
+  config.volume_correction = true;
+  config.vtk = true;
+  config.vtk_frames = {0, 120};
+  config.skinning = "dqs";
+  const Production p = produce(config);
+  const CompileResult r = compile(config);
+  const auto t = static_cast<std::size_t>(p.tongue_part);
+  rig::SkinningOptions dqs;
+  dqs.method = rig::SkinningMethod::dqs;
+  const Eigen::MatrixX3d a = rig::skin_vertices(p.model.parts[t].vertices, *p.model.weights[t],
+                                                p.model.armature, p.model.animation.frames[120], dqs);
+  const Eigen::MatrixX3d b = rig::skin_vertices(p.model.parts[t].vertices + p.volume_correction_morph,
+                                                *p.model.weights[t], p.model.armature,
+                                                p.model.animation.frames[120], dqs);
+  const Eigen::MatrixX3d expected = a + p.volume_correction_alpha_m[120] * (b - a);
+  mesh::ReadMeshOptions ro;
+  ro.unit = LengthUnit::millimetre;
+  const mesh::SurfaceMesh back = mesh::read_mesh(r.bundle / "vtk" / frame_name("tongue", 120), ro).mesh;
+  ASSERT_EQ(back.num_vertices(), expected.rows());
+  EXPECT_LT((back.vertices - expected).cwiseAbs().maxCoeff(), 1e-7);
+  const compare::VolumeMeter volume(p.model.parts[t]);
+  EXPECT_NEAR(volume(back.vertices) / p.tongue_rest_volume_m3, 1.0, 1e-5);
+  const auto manifest = nlohmann::json::parse(read_file(r.bundle / "manifest.json"));
+  EXPECT_EQ(manifest["skinning"]["vtk"], "dqs, volume-corrected");
+  // With DQS analysis, the exported α is solved again under LBS: the exported tongue holds
+  // the volume under LBS too.
+  const nlohmann::json& glb = r.report["volume_correction"]["model.glb"];
+  ASSERT_TRUE(glb.is_object());
+  EXPECT_EQ(glb["skinning"], "lbs");
+  EXPECT_NEAR(glb["ratio_after"]["min"].get<double>(), 1.0, 1e-9);
+  Eigen::MatrixX3d morphed = p.model.parts[t].vertices;
+  for (const auto& mt : p.model.morph_targets) {
+    morphed += mt.weights[120] * mt.displacements;
+  }
+  const Eigen::MatrixX3d lbs = rig::skin_vertices(morphed, *p.model.weights[t], p.model.armature,
+                                                  p.model.animation.frames[120]);
+  EXPECT_NEAR(volume(lbs) / p.tongue_rest_volume_m3, 1.0, 1e-9);
 }

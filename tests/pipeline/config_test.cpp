@@ -140,3 +140,18 @@ TEST(ConfigTest, bad_vtk_and_smoothing_values_name_the_line) {
   EXPECT_NE(error_of("[ik]\nsmooth = 3\n").find("unknown key 'smooth' in [ik]"),
             std::string::npos);
 }
+
+TEST(ConfigTest, volume_correction_is_off_by_default_parsed_and_round_tripped) {
+  EXPECT_FALSE(parse_config("", "/data/c.toml").volume_correction);
+  EXPECT_FALSE(parse_config(kConfig, "/data/c.toml").volume_correction);
+  EXPECT_TRUE(parse_config("[output]\nvolume_correction = true\n", "/data/c.toml").volume_correction);
+  Config c = parse_config(kConfig, "/data/c.toml");
+  c.volume_correction = true;
+  EXPECT_TRUE(parse_config(to_toml(c, "/data"), "/data/c.toml").volume_correction);
+  Config off = c;
+  off.volume_correction = false;
+  EXPECT_FALSE(parse_config(to_toml(off, "/data"), "/data/c.toml").volume_correction);
+  EXPECT_EQ(error_of("[output]\nvolume_correction = 1\n").substr(0, 15), "/data/c.toml:2:");
+  EXPECT_NE(error_of("[output]\nvolume_correction = 1\n").find("must be true or false"),
+            std::string::npos);
+}

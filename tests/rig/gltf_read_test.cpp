@@ -323,6 +323,94 @@ TEST(GltfReadTest, missing_or_inconsistent_pieces_are_named) {
   }
 }
 
+// ---- morph targets (the volume correction) ------------------------------------------------
+
+TEST(GltfReadTest, a_volume_correction_morph_target_round_trips_and_replays_the_corrected_frames) {
+  std::vector<Eigen::MatrixX3d> corrected;
+  const SkinnedModel m = test::with_volume_correction(test::tube_sample(), 0, &corrected);
+  ASSERT_EQ(m.morph_targets.size(), 2u);
+  ASSERT_EQ(corrected.size(), m.animation.frames.size());
+  const std::string glb = rig::gltf_binary(m);
+  const SkinnedModel r = rig::read_gltf_binary(glb, "tube_vc.glb");
+  expect_round_trip(m, r);
+  ASSERT_EQ(r.morph_targets.size(), 2u);
+  EXPECT_EQ(r.morph_targets[0].name, "volume_correction_inflate");
+  EXPECT_EQ(r.morph_targets[1].name, "volume_correction_deflate");
+  bool any = false;
+  for (std::size_t t = 0; t < 2; ++t) {
+    const rig::SkinnedModel::MorphTarget& a = m.morph_targets[t];
+    const rig::SkinnedModel::MorphTarget& b = r.morph_targets[t];
+    EXPECT_EQ(b.part, 0);
+    ASSERT_EQ(b.displacements.rows(), a.displacements.rows());
+    // ±s times unit normals times the mask (metres per unit weight), rounded to float32.
+    EXPECT_LE((a.displacements - b.displacements).cwiseAbs().maxCoeff(),
+              1e-7 * a.displacements.cwiseAbs().maxCoeff());
+    ASSERT_EQ(b.weights.size(), a.weights.size());
+    for (std::size_t k = 0; k < a.weights.size(); ++k) {
+      EXPECT_EQ(b.weights[k], double(float(a.weights[k])));
+      EXPECT_GE(a.weights[k], 0.0); // players clamp weights to [0, 1]
+      EXPECT_LE(a.weights[k], 1.0);
+      any = any || a.weights[k] != 0.0;
+    }
+  }
+  EXPECT_TRUE(any); // the bent and twisted frames need a correction
+  // glTF order, morph then skin, on what was read back: the corrected frames of
+  // rig::VolumeCorrector within float32 precision.
+  for (std::size_t k = 0; k < r.animation.frames.size(); ++k) {
+    Eigen::MatrixX3d morphed = r.parts[0].vertices;
+    for (const rig::SkinnedModel::MorphTarget& b : r.morph_targets) {
+      morphed += b.weights[k] * b.displacements;
+    }
+    const Eigen::MatrixX3d posed =
+        rig::skin_vertices(morphed, *r.weights[0], r.armature, r.animation.frames[k]);
+    EXPECT_LE((posed - corrected[k]).rowwise().norm().maxCoeff(), 1e-6) << "frame " << k;
+  }
+  // The JSON: the targets on the tube's mesh with min/max, rest weights 0, a weights channel.
+  const json j = split_glb(glb).first;
+  const json& prim = j["meshes"][0]["primitives"][0];
+  ASSERT_EQ(prim["targets"].size(), 2u);
+  EXPECT_TRUE(j["accessors"][prim["targets"][0]["POSITION"].get<int>()].contains("min"));
+  EXPECT_EQ(j["meshes"][0]["weights"], json::array({0.0, 0.0}));
+  EXPECT_EQ(j["meshes"][0]["extras"]["targetNames"],
+            json::array({"volume_correction_inflate", "volume_correction_deflate"}));
+  int weight_channels = 0;
+  for (const json& c : j["animations"][0]["channels"]) {
+    weight_channels += c["target"]["path"] == "weights" ? 1 : 0;
+  }
+  EXPECT_EQ(weight_channels, 1);
+  // A model without morph targets reads back without any.
+  EXPECT_TRUE(rig::read_gltf_binary(rig::gltf_binary(test::tube_sample()), "t.glb").morph_targets.empty());
+}
+
+TEST(GltfReadTest, a_weights_channel_without_its_target_is_a_format_error) {
+  const std::string glb = rig::gltf_binary(test::with_volume_correction(test::tube_sample(), 0));
+  const std::string w = what_of([&] {
+    rig::read_gltf_binary(with_json_edit(glb, [](json& j) {
+                            for (json& c : j["animations"][0]["channels"]) {
+                              if (c["target"]["path"] == "weights") {
+                                c["target"]["path"] = "skip";
+                              }
+                            }
+                          }),
+                          "e.glb");
+  });
+  EXPECT_NE(w.find("no weights channel for morph target 'volume_correction_inflate'"), std::string::npos) << w;
+}
+
+TEST(GltfWriteTest, bad_morph_targets_are_input_errors_and_nothing_changes) {
+  SkinnedModel m = test::with_volume_correction(test::tube_sample(), 0);
+  const SkinnedModel before = m;
+  m.morph_targets[0].weights.pop_back();
+  EXPECT_THROW(rig::gltf_binary(m), InputError);
+  m = before;
+  m.morph_targets[0].part = 7;
+  EXPECT_THROW(rig::gltf_binary(m), InputError);
+  m = before;
+  m.morph_targets[0].displacements(0, 0) = std::nan("");
+  EXPECT_THROW(rig::gltf_binary(m), InputError);
+  EXPECT_EQ(before.morph_targets.size(), 2u);
+}
+
 TEST(GltfReadTest, a_missing_file_is_an_io_error) {
   test::ScratchDir dir;
   EXPECT_THROW(rig::read_gltf(dir.path() / "none.glb"), IoError);

@@ -6,7 +6,7 @@
 #include "core/error.h"
 #include "core/file_io.h"
 #include "helpers.h"
-#include "viz/png_decode.h"
+#include "viz/pixels.h"
 
 #include <gtest/gtest.h>
 
@@ -23,37 +23,15 @@ namespace {
 
 using test::decode_png;
 using Image = test::PngImage;
-
-bool has_display() {
-  const char* d = std::getenv("DISPLAY");
-  return d != nullptr && *d != '\0';
-}
-
-#define REQUIRE_DISPLAY()                                                                   \
-  if (!has_display()) {                                                                     \
-    GTEST_SKIP() << "no X display (CTest runs this under xvfb-run -a)";                     \
-  }
-
-bool near(const std::array<unsigned char, 3>& p, std::array<int, 3> c, int tol) {
-  return std::abs(p[0] - c[0]) <= tol && std::abs(p[1] - c[1]) <= tol &&
-         std::abs(p[2] - c[2]) <= tol;
-}
-
-// Pixels within `tol` (per component) of a colour.
-std::size_t count_near(const Image& img, std::array<int, 3> c, int tol) {
-  std::size_t n = 0;
-  for (const auto& p : img.rgb) {
-    n += near(p, c, tol) ? 1 : 0;
-  }
-  return n;
-}
+using test::count_near;
+using test::is_near_colour;
 
 // Per image row (or column) the number of pixels near a colour.
 std::vector<int> row_counts(const Image& img, std::array<int, 3> c, int tol) {
   std::vector<int> n(static_cast<std::size_t>(img.height), 0);
   for (int y = 0; y < img.height; ++y) {
     for (int x = 0; x < img.width; ++x) {
-      n[static_cast<std::size_t>(y)] += near(img.rgb[std::size_t(y) * img.width + x], c, tol) ? 1 : 0;
+      n[static_cast<std::size_t>(y)] += is_near_colour(img.rgb[std::size_t(y) * img.width + x], c, tol) ? 1 : 0;
     }
   }
   return n;
@@ -62,7 +40,7 @@ std::vector<int> column_counts(const Image& img, std::array<int, 3> c, int tol) 
   std::vector<int> n(static_cast<std::size_t>(img.width), 0);
   for (int y = 0; y < img.height; ++y) {
     for (int x = 0; x < img.width; ++x) {
-      n[static_cast<std::size_t>(x)] += near(img.rgb[std::size_t(y) * img.width + x], c, tol) ? 1 : 0;
+      n[static_cast<std::size_t>(x)] += is_near_colour(img.rgb[std::size_t(y) * img.width + x], c, tol) ? 1 : 0;
     }
   }
   return n;
@@ -417,20 +395,13 @@ TEST(VizAuditPlotTest, rejects_bad_input_without_writing) {
 
 TEST(VizAuditPlotTest, fails_cleanly_without_display) {
   test::ScratchDir dir;
-  std::optional<std::string> saved;
-  if (const char* d = std::getenv("DISPLAY")) {
-    saved = d;
-  }
-  unsetenv("DISPLAY");
+  const test::NoDisplay no_display; // DISPLAY unset until the test ends
   const std::vector<double> t = times(10, 100.0);
   EXPECT_THROW(plot_volume_ratio(t, {{"a", std::vector<double>(10, 1.0)}}, dir / "v.png",
                                  VolumeRatioPlotOptions{}),
                IoError);
   EXPECT_THROW(plot_jacobian_histogram({1.0, 0.9}, dir / "h.png", JacobianHistogramOptions{}),
                IoError);
-  if (saved) {
-    setenv("DISPLAY", saved->c_str(), 1);
-  }
   EXPECT_FALSE(std::filesystem::exists(dir / "v.png"));
   EXPECT_FALSE(std::filesystem::exists(dir / "h.png"));
 }

@@ -1,14 +1,14 @@
 // Plot tests. They render through VTK, so CTest runs this binary under `xvfb-run -a`
-// (see the viz block in tests/CMakeLists.txt). The PNG is decoded here with zlib alone,
-// independently of VTK, and judged by pixel statistics.
+// (see the viz block in tests/CMakeLists.txt). The PNG is decoded with zlib alone
+// (tests/viz/png_decode.h), independently of VTK, and judged by pixel statistics.
 #include "viz/plot.h"
 
 #include "core/error.h"
 #include "core/file_io.h"
 #include "helpers.h"
+#include "viz/pixels.h"
 
 #include <gtest/gtest.h>
-#include <zlib.h>
 
 #include <algorithm>
 #include <array>
@@ -24,103 +24,9 @@
 namespace artimate::viz {
 namespace {
 
-struct Image {
-  int width = 0;
-  int height = 0;
-  std::vector<std::array<unsigned char, 3>> rgb; // row-major, top row first
-};
-
-std::uint32_t be32(const std::string& s, std::size_t at) {
-  return (std::uint32_t(static_cast<unsigned char>(s[at])) << 24) |
-         (std::uint32_t(static_cast<unsigned char>(s[at + 1])) << 16) |
-         (std::uint32_t(static_cast<unsigned char>(s[at + 2])) << 8) |
-         std::uint32_t(static_cast<unsigned char>(s[at + 3]));
-}
-
-int paeth(int a, int b, int c) {
-  const int p = a + b - c;
-  const int pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
-  return (pa <= pb && pa <= pc) ? a : (pb <= pc ? b : c);
-}
-
-// Minimal decoder for 8-bit RGB/RGBA non-interlaced PNGs (what vtkPNGWriter produces).
-Image decode_png(const std::string& bytes) {
-  static const char kSig[] = "\x89PNG\r\n\x1a\n";
-  if (bytes.size() < 8 || bytes.compare(0, 8, std::string(kSig, 8)) != 0) {
-    throw std::runtime_error("not a PNG signature");
-  }
-  Image img;
-  int channels = 0;
-  std::string idat;
-  for (std::size_t at = 8; at + 12 <= bytes.size();) {
-    const std::uint32_t len = be32(bytes, at);
-    const std::string type = bytes.substr(at + 4, 4);
-    const std::string data = bytes.substr(at + 8, len);
-    if (type == "IHDR") {
-      img.width = static_cast<int>(be32(data, 0));
-      img.height = static_cast<int>(be32(data, 4));
-      const int depth = static_cast<unsigned char>(data[8]);
-      const int colour = static_cast<unsigned char>(data[9]);
-      const int interlace = static_cast<unsigned char>(data[12]);
-      if (depth != 8 || (colour != 2 && colour != 6) || interlace != 0) {
-        throw std::runtime_error("unsupported PNG variant");
-      }
-      channels = colour == 2 ? 3 : 4;
-    } else if (type == "IDAT") {
-      idat += data;
-    } else if (type == "IEND") {
-      break;
-    }
-    at += 12 + len;
-  }
-  const std::size_t stride = std::size_t(img.width) * channels;
-  std::vector<unsigned char> raw((stride + 1) * std::size_t(img.height));
-  uLongf raw_len = static_cast<uLongf>(raw.size());
-  if (uncompress(raw.data(), &raw_len, reinterpret_cast<const Bytef*>(idat.data()),
-                 static_cast<uLong>(idat.size())) != Z_OK ||
-      raw_len != raw.size()) {
-    throw std::runtime_error("IDAT does not inflate to the image size");
-  }
-  std::vector<unsigned char> prev(stride, 0), cur(stride);
-  img.rgb.resize(std::size_t(img.width) * std::size_t(img.height));
-  for (int y = 0; y < img.height; ++y) {
-    const unsigned char* line = raw.data() + std::size_t(y) * (stride + 1);
-    const int filter = line[0];
-    for (std::size_t i = 0; i < stride; ++i) {
-      const int a = i >= std::size_t(channels) ? cur[i - channels] : 0;
-      const int b = prev[i];
-      const int c = i >= std::size_t(channels) ? prev[i - channels] : 0;
-      int v = line[1 + i];
-      switch (filter) {
-      case 0: break;
-      case 1: v += a; break;
-      case 2: v += b; break;
-      case 3: v += (a + b) / 2; break;
-      case 4: v += paeth(a, b, c); break;
-      default: throw std::runtime_error("bad PNG filter");
-      }
-      cur[i] = static_cast<unsigned char>(v & 0xff);
-    }
-    for (int x = 0; x < img.width; ++x) {
-      const unsigned char* p = cur.data() + std::size_t(x) * channels;
-      img.rgb[std::size_t(y) * img.width + x] = {p[0], p[1], p[2]};
-    }
-    std::swap(prev, cur);
-  }
-  return img;
-}
-
-// Pixels within `tol` (per component) of a colour.
-std::size_t count_near(const Image& img, std::array<int, 3> colour, int tol) {
-  std::size_t n = 0;
-  for (const auto& p : img.rgb) {
-    if (std::abs(p[0] - colour[0]) <= tol && std::abs(p[1] - colour[1]) <= tol &&
-        std::abs(p[2] - colour[2]) <= tol) {
-      ++n;
-    }
-  }
-  return n;
-}
+using Image = test::PngImage;
+using test::count_near;
+using test::decode_png;
 
 std::size_t distinct_colours(const Image& img) {
   std::set<std::uint32_t> s;
@@ -143,16 +49,6 @@ ema::Recording sine_recording() {
   }
   return rec;
 }
-
-bool has_display() {
-  const char* d = std::getenv("DISPLAY");
-  return d != nullptr && *d != '\0';
-}
-
-#define REQUIRE_DISPLAY()                                                                   \
-  if (!has_display()) {                                                                     \
-    GTEST_SKIP() << "no X display (CTest runs this under xvfb-run -a)";                     \
-  }
 
 TEST(VizPlotTest, writes_png_of_requested_size_with_line_colours) {
   REQUIRE_DISPLAY();
@@ -323,15 +219,8 @@ TEST(VizPlotTest, rejects_bad_options_without_writing) {
 TEST(VizPlotTest, fails_cleanly_without_display) {
   test::ScratchDir dir;
   const auto png = dir / "out.png";
-  std::optional<std::string> saved;
-  if (const char* d = std::getenv("DISPLAY")) {
-    saved = d;
-  }
-  unsetenv("DISPLAY");
+  const test::NoDisplay no_display; // DISPLAY unset until the test ends
   EXPECT_THROW(plot_trajectories(sine_recording(), png, PlotOptions{}), IoError);
-  if (saved) {
-    setenv("DISPLAY", saved->c_str(), 1);
-  }
   EXPECT_FALSE(std::filesystem::exists(png));
 }
 

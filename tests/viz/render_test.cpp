@@ -8,7 +8,7 @@
 #include "core/file_io.h"
 #include "data/default_model.h"
 #include "helpers.h"
-#include "viz/png_decode.h"
+#include "viz/pixels.h"
 
 #include <gtest/gtest.h>
 
@@ -22,16 +22,6 @@ namespace {
 
 using test::decode_png;
 using test::PngImage;
-
-bool has_display() {
-  const char* d = std::getenv("DISPLAY");
-  return d != nullptr && *d != '\0';
-}
-
-#define REQUIRE_DISPLAY()                                                                   \
-  if (!has_display()) {                                                                     \
-    GTEST_SKIP() << "no X display (CTest runs this under xvfb-run -a)";                     \
-  }
 
 const model::DefaultModel& default_model() {
   static const model::DefaultModel m = [] {
@@ -396,20 +386,13 @@ TEST(VizRenderTest, rejects_bad_scenes_and_options_without_writing) {
 TEST(VizRenderTest, fails_cleanly_without_display) {
   test::ScratchDir dir;
   const auto png = dir / "out.png";
-  std::optional<std::string> saved;
-  if (const char* d = std::getenv("DISPLAY")) {
-    saved = d;
-  }
-  unsetenv("DISPLAY");
+  const test::NoDisplay no_display; // DISPLAY unset until the test ends
   const Scene scene = full_scene();
   try {
     render_png(scene, png, RenderOptions{});
     ADD_FAILURE() << "no exception";
   } catch (const IoError& e) {
     EXPECT_NE(std::string(e.what()).find("xvfb-run"), std::string::npos) << e.what();
-  }
-  if (saved) {
-    setenv("DISPLAY", saved->c_str(), 1);
   }
   EXPECT_FALSE(std::filesystem::exists(png));
 }
@@ -573,11 +556,7 @@ TEST(VizViewerTest, rejects_bad_content_and_options) {
 }
 
 TEST(VizViewerTest, fails_cleanly_without_display) {
-  std::optional<std::string> saved;
-  if (const char* d = std::getenv("DISPLAY")) {
-    saved = d;
-  }
-  unsetenv("DISPLAY");
+  const test::NoDisplay no_display; // DISPLAY unset until the test ends
   const ViewerContent content = sliding_tongue();
   const ViewerOptions options;
   try {
@@ -587,9 +566,6 @@ TEST(VizViewerTest, fails_cleanly_without_display) {
     const std::string what = e.what();
     EXPECT_NE(what.find("artimate render"), std::string::npos) << what;
     EXPECT_NE(what.find("xvfb-run"), std::string::npos) << what;
-  }
-  if (saved) {
-    setenv("DISPLAY", saved->c_str(), 1);
   }
 }
 

@@ -2,13 +2,16 @@
 #include "viz/vtk_series.h"
 
 #include "core/error.h"
+#include "core/file_io.h"
 #include "helpers.h"
 
 #include <vtkCellData.h>
 #include <vtkDataArray.h>
 #include <vtkFieldData.h>
+#include <vtkIdList.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
+#include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkStringArray.h>
 #include <vtkUnstructuredGrid.h>
@@ -86,6 +89,65 @@ TEST(VtkSeriesTest, vtp_reads_back_with_positions_in_chosen_unit_and_arrays) {
   EXPECT_EQ(ids[0], 0);
   EXPECT_EQ(ids[1], 2);
   EXPECT_EQ(ids[2], 1);
+}
+
+// VtkWriteOptions::float32 / int32_ids: Float32 points and arrays, Int32 connectivity and
+// offsets in the file, values equal to the doubles rounded to float, integer arrays kept.
+TEST(VtkSeriesTest, float32_option_writes_single_precision_and_int32_ids) {
+  ScratchDir dir;
+  const auto path = dir.path() / "compact.vtp";
+  artimate::viz::VtkWriteOptions options;
+  options.scale = 1000.0;
+  options.float32 = true;
+  options.int32_ids = true;
+  Eigen::MatrixX3d v = tet_vertices();
+  v(1, 0) = 0.0123456789012; // 12.3456789012 mm: not a float
+  std::vector<DataArray> points{{"displacement_mm", 1, {0.1, 1.5, -2.25, 1.0 / 3.0}, false}};
+  std::vector<DataArray> cells{{"bone", 1, {0, 1, 2, 7}, true}};
+  artimate::viz::write_vtp(path, v, tet_faces(), points, cells, options);
+
+  const std::string text = artimate::read_file(path);
+  EXPECT_NE(text.find("type=\"Float32\" Name=\"Points\""), std::string::npos);
+  // The triangles' ids (VTK writes the empty Verts/Lines/Strips arrays with its own type).
+  const std::size_t polys = text.find("<Polys>");
+  ASSERT_NE(polys, std::string::npos);
+  EXPECT_EQ(text.find("type=\"Int32\" Name=\"connectivity\"", polys),
+            text.find("Name=\"connectivity\"", polys) - 13);
+  EXPECT_EQ(text.find("type=\"Int32\" Name=\"offsets\"", polys),
+            text.find("Name=\"offsets\"", polys) - 13);
+  EXPECT_EQ(text.find("type=\"Float64\" Name=\"Points\""), std::string::npos);
+
+  vtkNew<vtkXMLPolyDataReader> reader;
+  reader->SetFileName(path.c_str());
+  reader->Update();
+  vtkPolyData* data = reader->GetOutput();
+  ASSERT_EQ(data->GetNumberOfPoints(), 4);
+  ASSERT_EQ(data->GetNumberOfPolys(), 4);
+  EXPECT_EQ(data->GetPoints()->GetDataType(), VTK_FLOAT);
+  double p[3];
+  data->GetPoint(1, p);
+  EXPECT_EQ(p[0], static_cast<double>(static_cast<float>(12.3456789012)));
+  EXPECT_NEAR(p[0], 12.3456789012, 1e-6);
+  vtkDataArray* disp = data->GetPointData()->GetArray("displacement_mm");
+  ASSERT_NE(disp, nullptr);
+  EXPECT_EQ(disp->GetDataType(), VTK_FLOAT);
+  EXPECT_EQ(disp->GetTuple1(3), static_cast<double>(static_cast<float>(1.0 / 3.0)));
+  EXPECT_EQ(data->GetCellData()->GetArray("bone")->GetDataType(), VTK_INT);
+  const Eigen::MatrixX3i f = tet_faces();
+  for (vtkIdType c = 0; c < 4; ++c) {
+    vtkNew<vtkIdList> ids;
+    data->GetCellPoints(c, ids);
+    ASSERT_EQ(ids->GetNumberOfIds(), 3);
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_EQ(ids->GetId(k), f(c, k));
+    }
+  }
+  // Beyond Float32's range: an error, nothing written.
+  const auto big = dir.path() / "big.vtp";
+  std::vector<DataArray> huge{{"x", 1, {1e39, 0.0, 0.0, 0.0}, false}};
+  EXPECT_THROW(artimate::viz::write_vtp(big, v, tet_faces(), huge, {}, options),
+               artimate::InputError);
+  EXPECT_FALSE(std::filesystem::exists(big));
 }
 
 TEST(VtkSeriesTest, vtu_reads_back_as_tetrahedra_with_cell_data) {
