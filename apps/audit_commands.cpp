@@ -51,14 +51,8 @@ int run_audit(const AuditCommand& o, const Context& context) {
   ProgressBar bar(context.globals);
   const pipeline::AuditJobResult r = pipeline::audit(o.input, options, bar.callback());
   bar.finish();
-  for (const auto& w : r.warnings) {
-    print_note(context.globals, "warning: " + w);
-  }
-  if (o.json) {
-    std::cout << r.report.dump(2) << "\n";
-  } else if (!context.globals.quiet) {
-    std::cout << r.summary;
-  }
+  print_warnings(context.globals, r.warnings);
+  print_report(context.globals, r.report, r.summary, o.json);
   return kExitSuccess;
 }
 

@@ -2,6 +2,8 @@
 
 #include "core/text.h"
 
+#include <nlohmann/json.hpp>
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -19,6 +21,21 @@ void print_error(std::string_view message) {
 void print_note(const GlobalOptions& globals, std::string_view message) {
   if (!globals.quiet) {
     std::cerr << message << '\n' << std::flush;
+  }
+}
+
+void print_warnings(const GlobalOptions& globals, const std::vector<std::string>& warnings) {
+  for (const std::string& w : warnings) {
+    print_note(globals, "warning: " + w);
+  }
+}
+
+void print_report(const GlobalOptions& globals, const nlohmann::json& report,
+                  const std::string& summary, bool json) {
+  if (json) {
+    std::cout << report.dump(2) << "\n";
+  } else if (!globals.quiet) {
+    std::cout << summary;
   }
 }
 

@@ -10,6 +10,8 @@
 
 #include "core/progress.h"
 
+#include <nlohmann/json_fwd.hpp>
+
 #include <chrono>
 #include <filesystem>
 #include <functional>
@@ -65,6 +67,14 @@ void print_error(std::string_view message);
 
 /// Prints a line to stderr unless --quiet.
 void print_note(const GlobalOptions& globals, std::string_view message);
+
+/// Prints each warning as `warning: <text>` to stderr unless --quiet.
+void print_warnings(const GlobalOptions& globals, const std::vector<std::string>& warnings);
+
+/// The end of a job's command: `report` as indented JSON on stdout when `json`, else the
+/// one-screen `summary` unless --quiet.
+void print_report(const GlobalOptions& globals, const nlohmann::json& report,
+                  const std::string& summary, bool json);
 
 /// True if stderr is a terminal.
 bool stderr_is_terminal();

@@ -204,9 +204,7 @@ int run_mri_import(const MriImportCommand& c, const Context& context) {
     write_json(report, c.json_file);
   }
   progress.finish();
-  for (const auto& warning : r.warnings) {
-    print_note(context.globals, "warning: " + warning);
-  }
+  print_warnings(context.globals, r.warnings);
   if (c.json_file != "-") {
     std::ostream& out = std::cout;
     out << c.input << " (" << report.value("kind", "") << ")\n";
@@ -375,9 +373,7 @@ int run_convert(const MeshCommand& c, const Context& context) {
   check_output_path(c.out, c.force);
   const mesh::ReadMeshResult r = load_mesh(c.input, c.unit);
   mesh::write_mesh(r.mesh, c.out, w);
-  for (const auto& warning : r.warnings) {
-    print_note(context.globals, "warning: " + warning);
-  }
+  print_warnings(context.globals, r.warnings);
   print_note(context.globals, "read " + c.input + ": " + mesh::to_string(r.format) + ", " +
                                   unit_note(r) + ", " + std::to_string(r.mesh.num_vertices()) +
                                   " vertices, " + std::to_string(r.mesh.num_faces()) + " faces");

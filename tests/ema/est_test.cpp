@@ -2,6 +2,7 @@
 // both byte orders, round trips, and one test per kind of bad input.
 
 #include "core/error.h"
+#include "ema_helpers.h"
 #include "ema/formats.h"
 
 #include <gtest/gtest.h>
@@ -15,6 +16,10 @@
 namespace artimate::ema {
 namespace {
 
+using test::bits_of;
+using test::format_error_of;
+using test::mm_bits;
+
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Appends the 4 bytes of a float32 bit pattern, least significant byte first or last.
@@ -25,39 +30,15 @@ void put_bits(std::string& out, std::uint32_t bits, bool little_endian) {
   }
 }
 
-std::uint32_t bits_of(float v) {
-  std::uint32_t b;
-  std::memcpy(&b, &v, 4);
-  return b;
-}
 
-// float32 millimetres of a position in metres, as the writer stores them.
-std::uint32_t mm_bits(double metres) { return bits_of(static_cast<float>(metres * 1000.0)); }
 
-template <class F>
-FormatError format_error_of(F&& f) {
-  try {
-    f();
-  } catch (const FormatError& e) {
-    return e;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "expected FormatError, got: " << e.what();
-    return FormatError("", "wrong exception");
-  }
-  ADD_FAILURE() << "expected FormatError, nothing thrown";
-  return FormatError("", "no exception");
-}
 
 // Checks that reading `bytes` throws FormatError at `line` with `text` in the message, and
 // leaves the input as it was.
 void expect_error_at_line(const std::string& bytes, std::int64_t line, const std::string& text) {
-  const std::string copy = bytes;
-  EXPECT_THROW(read_est(bytes, "bad.est"), FormatError);
-  const FormatError e = format_error_of([&] { read_est(bytes, "bad.est"); });
-  EXPECT_EQ(e.line(), line) << e.what();
-  EXPECT_NE(e.detail().find(text), std::string::npos) << e.what();
-  EXPECT_NE(std::string(e.what()).find("bad.est"), std::string::npos) << e.what();
-  EXPECT_EQ(bytes, copy);
+  test::expect_format_error_at_line(
+      [](const std::string& b, const std::filesystem::path& f) { read_est(b, f); }, bytes,
+      "bad.est", line, text);
 }
 
 void expect_error_at_byte(const std::string& bytes, std::int64_t offset,

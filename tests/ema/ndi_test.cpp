@@ -2,6 +2,7 @@
 // hand-written files with known answers, and one test per kind of bad input.
 
 #include "core/error.h"
+#include "ema_helpers.h"
 #include "ema/formats.h"
 #include "helpers.h"
 
@@ -18,27 +19,10 @@
 namespace artimate::ema {
 namespace {
 
-template <class F>
-FormatError format_error_of(F&& f) {
-  try {
-    f();
-  } catch (const FormatError& e) {
-    return e;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "expected FormatError, got: " << e.what();
-    return FormatError("", "wrong exception");
-  }
-  ADD_FAILURE() << "expected FormatError, nothing thrown";
-  return FormatError("", "no exception");
-}
-
 void expect_error_at_line(const std::string& text, std::int64_t line, const std::string& what) {
-  const std::string copy = text;
-  EXPECT_THROW(read_ndi_tsv(text, "bad.tsv"), FormatError);
-  const FormatError e = format_error_of([&] { read_ndi_tsv(text, "bad.tsv"); });
-  EXPECT_EQ(e.line(), line) << e.what();
-  EXPECT_NE(e.detail().find(what), std::string::npos) << e.what();
-  EXPECT_EQ(text, copy);
+  test::expect_format_error_at_line(
+      [](const std::string& b, const std::filesystem::path& f) { read_ndi_tsv(b, f); }, text,
+      "bad.tsv", line, what);
 }
 
 // Independent tab splitter (no artimate helpers), keeping empty fields.

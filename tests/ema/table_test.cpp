@@ -2,6 +2,7 @@
 // quoting, 2-D, invalid fields, gaps), bit-exact round trips, one test per bad input.
 
 #include "core/error.h"
+#include "ema_helpers.h"
 #include "ema/formats.h"
 
 #include <gtest/gtest.h>
@@ -15,35 +16,16 @@
 namespace artimate::ema {
 namespace {
 
-std::uint32_t bits_of(float v) {
-  std::uint32_t b;
-  std::memcpy(&b, &v, 4);
-  return b;
-}
+using test::bits_of;
+using test::mm_bits;
 
-std::uint32_t mm_bits(double metres) { return bits_of(static_cast<float>(metres * 1000.0)); }
 
-template <class F>
-FormatError format_error_of(F&& f) {
-  try {
-    f();
-  } catch (const FormatError& e) {
-    return e;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "expected FormatError, got: " << e.what();
-    return FormatError("", "wrong exception");
-  }
-  ADD_FAILURE() << "expected FormatError, nothing thrown";
-  return FormatError("", "no exception");
-}
+
 
 void expect_error_at_line(const std::string& text, std::int64_t line, const std::string& what) {
-  const std::string copy = text;
-  EXPECT_THROW(read_table(text, "bad.csv"), FormatError);
-  const FormatError e = format_error_of([&] { read_table(text, "bad.csv"); });
-  EXPECT_EQ(e.line(), line) << e.what();
-  EXPECT_NE(e.detail().find(what), std::string::npos) << e.what();
-  EXPECT_EQ(text, copy);
+  test::expect_format_error_at_line(
+      [](const std::string& b, const std::filesystem::path& f) { read_table(b, f); }, text,
+      "bad.csv", line, what);
 }
 
 TEST(TableTest, reads_csv_with_known_values_and_invalid_fields) {
