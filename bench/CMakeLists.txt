@@ -8,7 +8,7 @@ artimate_warnings(ema_bench)
 # Rig: IK + LBS per frame and bone heat on a 20k-vertex tongue (bench/run_rig_bench.sh runs it
 # beside Blender); the simulated 60 s session for bench/run_compile_bench.sh.
 add_executable(rig_bench rig_bench.cpp)
-target_link_libraries(rig_bench PRIVATE artimate::ik artimate::rig artimate::model artimate::ema
+target_link_libraries(rig_bench PRIVATE artimate::ik artimate::rig artimate::model artimate::ema artimate::synth
   benchmark::benchmark nlohmann_json::nlohmann_json)
 artimate_warnings(rig_bench)
 add_executable(make_compile_session make_compile_session.cpp)

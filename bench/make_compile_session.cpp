@@ -1,11 +1,11 @@
 // Writes the input of the whole-pipeline benchmark (bench/run_compile_bench.sh): the embedded
 // default at a chosen tongue resolution (pipeline::write_example) with its session replaced by
-// a SIMULATED session of a chosen length and rate (ema::corpus_phones + ema::simulate, with the
+// a SIMULATED session of a chosen length and rate (synth::corpus_phones + synth::simulate, with the
 // example's noise, head motion and dropouts; it is not speech data) and its segmentation; the
 // configuration keeps everything else of the example and drops the short example's audio.
 //   make_compile_session DIR [--tongue-vertices N] [--duration S] [--rate HZ]
 #include "ema/segmentation.h"
-#include "ema/simulate.h"
+#include "synth/simulate.h"
 #include "ema/write.h"
 #include "core/file_io.h"
 #include "data/default_model.h"
@@ -53,28 +53,28 @@ int main(int argc, char** argv) {
       names.push_back(s.name);
       rest.push_back(s.position);
     }
-    const ema::CoilLayout layout = ema::make_coil_layout(names, rest);
-    ema::CorpusOptions co;
+    const synth::CoilLayout layout = synth::make_coil_layout(names, rest);
+    synth::CorpusOptions co;
     co.duration_s = duration_s;
     co.seed = eo.seed;
-    const std::vector<ema::PhoneSegment> phones = ema::corpus_phones(co);
-    ema::SimulateOptions sim; // as pipeline/example.cpp
+    const std::vector<ema::Segment> phones = synth::corpus_phones(co);
+    synth::SimulateOptions sim; // as pipeline/example.cpp
     sim.sample_rate_hz = eo.sample_rate_hz;
     sim.noise_sigma_m = eo.noise_mm * 1e-3;
     sim.seed = eo.seed;
     sim.head_motion.enabled = eo.head_motion;
     sim.dropouts.rate_per_s = eo.dropouts_per_s;
-    ema::Recording recording = ema::simulate(phones, layout, sim);
+    ema::Recording recording = synth::simulate(phones, layout, sim);
     recording.metadata()["header.Simulated"] = "true";
-    recording.metadata()["header.Simulator"] = ema::kSimulatorName;
+    recording.metadata()["header.Simulator"] = synth::kSimulatorName;
     recording.metadata()["header.Content"] = "built-in corpus sentences (benchmark session)";
     ema::write_recording(recording, dir / "session.pos");
 
     ema::Segmentation seg;
     ema::Tier tier;
     tier.name = "phones";
-    for (const ema::PhoneSegment& p : phones) {
-      tier.items.push_back({p.start_s, p.end_s, p.phone});
+    for (const ema::Segment& p : phones) {
+      tier.items.push_back({p.start_s, p.end_s, p.label});
     }
     seg.tiers.push_back(std::move(tier));
     ema::SegmentationWriteOptions lab;

@@ -2,13 +2,13 @@
 // The rig the rig benchmarks (bench/rig_bench.cpp) and the Blender comparison
 // (bench/blender_rig_bench.py, through the JSON that rig_bench --export-blender writes) share:
 // the embedded default tongue at a chosen resolution, the default 8-node armature, and IK
-// targets from a SIMULATED session (ema/simulate.h: the built-in corpus sentences, no noise,
+// targets from a SIMULATED session (synth/simulate.h: the built-in corpus sentences, no noise,
 // no head motion, no dropouts; it is not speech data) turned into per-frame targets exactly
 // as `artimate compile` does (ik::targets_from_coils, reference frame 0, jaw from its coil).
 
 #include "core/rigid.h"
 #include "data/default_model.h"
-#include "ema/simulate.h"
+#include "synth/simulate.h"
 #include "ik/solver.h"
 #include "ik/targets.h"
 #include "mesh/surface_mesh.h"
@@ -47,13 +47,13 @@ inline RigData make_rig_data(int tongue_vertices, double duration_s, double rate
     names.push_back(s.name);
     rest.push_back(s.position);
   }
-  const ema::CoilLayout layout = ema::make_coil_layout(names, rest);
-  ema::CorpusOptions co;
+  const synth::CoilLayout layout = synth::make_coil_layout(names, rest);
+  synth::CorpusOptions co;
   co.duration_s = duration_s;
-  ema::SimulateOptions so;
+  synth::SimulateOptions so;
   so.sample_rate_hz = rate_hz;
   so.noise_sigma_m = 0.0;
-  const ema::Recording rec = ema::simulate(ema::corpus_phones(co), layout, so);
+  const ema::Recording rec = synth::simulate(synth::corpus_phones(co), layout, so);
 
   // As pipeline/compile.cpp: every armature node with a coil of its name, then the jaw coil.
   ik::CoilTrajectories t;

@@ -17,5 +17,4 @@ artimate_add_library(ema
     segmentation.cpp
     segmentation_lab.cpp
     segmentation_textgrid.cpp
-    simulate.cpp
   DEPS artimate::core)

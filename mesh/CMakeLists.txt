@@ -14,6 +14,8 @@ set_target_properties(OpenMeshCore OpenMeshTools PROPERTIES IMPORTED_GLOBAL TRUE
 artimate_add_library(mesh
   SOURCES
     edges.cpp
+    triangle_tree.cpp
+    laplacian.cpp
     measures.cpp
     check.cpp
     weld.cpp

@@ -4,7 +4,7 @@
 #include "core/file_io.h"
 #include "data/default_model.h"
 #include "ema/segmentation.h"
-#include "ema/simulate.h"
+#include "synth/simulate.h"
 #include "ema/write.h"
 #include "synth/audio.h"
 #include "synth/espeak.h"
@@ -83,23 +83,23 @@ ExampleResult write_example(const fs::path& dir, const ExampleOptions& options,
     names.push_back(s.name);
     rest.push_back(s.position);
   }
-  const ema::CoilLayout layout = ema::make_coil_layout(names, rest);
-  ema::SimulateOptions sim;
+  const synth::CoilLayout layout = synth::make_coil_layout(names, rest);
+  synth::SimulateOptions sim;
   sim.sample_rate_hz = options.sample_rate_hz;
   sim.noise_sigma_m = options.noise_mm * 1e-3;
   sim.seed = options.seed;
   sim.head_motion.enabled = options.head_motion;
   sim.dropouts.rate_per_s = options.dropouts_per_s;
-  ema::Recording recording = ema::simulate(spoken.phones, layout, sim);
+  ema::Recording recording = synth::simulate(spoken.phones, layout, sim);
   recording.metadata()["header.Simulated"] = "true";
-  recording.metadata()["header.Simulator"] = ema::kSimulatorName;
+  recording.metadata()["header.Simulator"] = synth::kSimulatorName;
   recording.metadata()["header.Sentence"] = options.sentence;
 
   ema::Segmentation segmentation;
   ema::Tier tier;
   tier.name = "phones";
-  for (const ema::PhoneSegment& p : spoken.phones) {
-    tier.items.push_back({p.start_s, p.end_s, p.phone});
+  for (const ema::Segment& p : spoken.phones) {
+    tier.items.push_back({p.start_s, p.end_s, p.label});
   }
   segmentation.tiers.push_back(std::move(tier));
   segmentation.start_s = 0.0;

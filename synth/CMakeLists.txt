@@ -15,6 +15,7 @@ endif()
 artimate_add_library(synth
   SOURCES
     espeak.cpp
+    simulate.cpp
     audio.cpp
   DEPS artimate::ema
   PRIVATE_DEPS ${ARTIMATE_ESPEAK_NG} PkgConfig::SNDFILE)

@@ -412,13 +412,13 @@ SpokenText speak(std::string_view text, const SpeakOptions& options) {
   if (starts.empty()) {
     starts.emplace_back("_", 0.0);
   }
-  std::vector<ema::PhoneSegment>& phones = out.phones;
+  std::vector<ema::Segment>& phones = out.phones;
   phones.reserve(starts.size());
   for (std::size_t i = 0; i < starts.size(); ++i) {
     const double start = i == 0 ? 0.0 : starts[i].second;
     const double end = i + 1 < starts.size() ? starts[i + 1].second : duration;
     if (end > start) {  // an event superseded by one at the same time has no length
-      phones.push_back({starts[i].first, start, end});
+      phones.push_back({start, end, starts[i].first});
     }
   }
   // A final sliver shorter than a millisecond (the event clock's resolution) joins its
@@ -438,7 +438,7 @@ SpokenText speak(std::string_view text, const SpeakOptions& options) {
     seg.start_s = seconds(w.ms);
     seg.end_s = i + 1 < collector.words.size() ? seconds(collector.words[i + 1].ms) : duration;
     for (const auto& p : phones) {
-      if (is_pause(p.phone) && p.start_s > seg.start_s && p.start_s < seg.end_s) {
+      if (is_pause(p.label) && p.start_s > seg.start_s && p.start_s < seg.end_s) {
         seg.end_s = p.start_s;
         break;
       }

@@ -3,7 +3,7 @@
 /// \brief Text → phones with timings + audio, through libespeak-ng (synchronous mode).
 ///
 /// The phone names are espeak-ng's own phoneme mnemonics ("h", "@", "l", "oU", pauses "_:"
-/// and "_"), which ema::phone_target() understands. Timings come from espeak's phoneme
+/// and "_"), which synth::phone_target() understands. Timings come from espeak's phoneme
 /// events, whose audio positions are whole milliseconds; segments are contiguous and cover
 /// [0, duration of the audio] exactly (a leading "_" is inserted when speech starts later).
 ///
@@ -15,7 +15,7 @@
 /// stdout/stderr diagnostics go to /dev/null. Cost: espeak-ng loads its data on every call
 /// (about 10–20 ms) on top of the synthesis itself.
 
-#include "ema/simulate.h"
+#include "synth/simulate.h"
 
 #include <string>
 #include <string_view>
@@ -40,7 +40,7 @@ struct WordSegment {
 
 /// \brief The result of speak().
 struct SpokenText {
-  std::vector<ema::PhoneSegment> phones;  ///< contiguous, covering [0, duration_s()]
+  std::vector<ema::Segment> phones;  ///< contiguous, covering [0, duration_s()]
   std::vector<WordSegment> words;         ///< in order, inside [0, duration_s()]
   std::vector<float> samples;             ///< mono audio, [-1, 1] (16-bit values / 32768)
   int sample_rate_hz = 0;                 ///< espeak-ng's output rate (22050 Hz)

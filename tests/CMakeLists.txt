@@ -16,7 +16,7 @@ function(artimate_add_gtest name)
 endfunction()
 
 artimate_add_gtest(core_tests
-  SOURCES core/error_test.cpp core/file_io_test.cpp core/rigid_test.cpp core/sha256_test.cpp
+  SOURCES core/error_test.cpp core/file_io_test.cpp core/limits_test.cpp core/parallel_test.cpp core/rigid_test.cpp core/sha256_test.cpp
     core/text_test.cpp
   DEPS artimate::core)
 
@@ -33,7 +33,6 @@ artimate_add_gtest(ema_tests
     ema/repair_test.cpp
     ema/filter_test.cpp
     ema/segmentation_test.cpp
-    ema/simulate_test.cpp
   DEPS artimate::ema)
 
 # viz: rendering needs an X server, so the test binary runs under `xvfb-run -a` as one CTest
@@ -140,6 +139,8 @@ endif()
 artimate_add_gtest(mesh_tests
   SOURCES
     mesh/measures_test.cpp
+    mesh/triangle_tree_test.cpp
+    mesh/laplacian_test.cpp
     mesh/check_test.cpp
     mesh/weld_test.cpp
     mesh/units_test.cpp
@@ -167,6 +168,7 @@ artimate_add_gtest(rig_tests
 artimate_add_gtest(synth_tests
   SOURCES
     synth/espeak_test.cpp
+    synth/simulate_test.cpp
     synth/audio_test.cpp
   DEPS artimate::synth)
 

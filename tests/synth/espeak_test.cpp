@@ -1,7 +1,7 @@
 #include "synth/espeak.h"
 
 #include "core/error.h"
-#include "ema/simulate.h"
+#include "synth/simulate.h"
 
 #include <gtest/gtest.h>
 
@@ -30,11 +30,11 @@ void expect_contiguous_cover(const SpokenText& s) {
   EXPECT_EQ(s.phones.front().start_s, 0.0);
   EXPECT_EQ(s.phones.back().end_s, s.duration_s());
   for (std::size_t i = 0; i < s.phones.size(); ++i) {
-    EXPECT_GT(s.phones[i].end_s, s.phones[i].start_s) << i << " " << s.phones[i].phone;
+    EXPECT_GT(s.phones[i].end_s, s.phones[i].start_s) << i << " " << s.phones[i].label;
     if (i > 0) {
       EXPECT_EQ(s.phones[i].start_s, s.phones[i - 1].end_s) << i;
     }
-    EXPECT_TRUE(ema::is_known_phone(s.phones[i].phone)) << "'" << s.phones[i].phone << "'";
+    EXPECT_TRUE(synth::is_known_phone(s.phones[i].label)) << "'" << s.phones[i].label << "'";
   }
 }
 
@@ -48,13 +48,13 @@ TEST(EspeakTest, known_sentence_gives_monotone_phones_covering_the_audio) {
   // espeak-ng 1.51, en-us: h @ l oU w 3: l d, then pauses.
   std::vector<std::string> spoken;
   for (const auto& p : s.phones) {
-    if (!is_pause(p.phone)) {
-      spoken.push_back(p.phone);
+    if (!is_pause(p.label)) {
+      spoken.push_back(p.label);
     }
   }
   EXPECT_EQ(spoken, (std::vector<std::string>{"h", "@", "l", "oU", "w", "3:", "l", "d"}));
-  EXPECT_TRUE(is_pause(s.phones.front().phone));  // speech starts after a few ms
-  EXPECT_TRUE(is_pause(s.phones.back().phone));
+  EXPECT_TRUE(is_pause(s.phones.front().label));  // speech starts after a few ms
+  EXPECT_TRUE(is_pause(s.phones.back().label));
   ASSERT_EQ(s.words.size(), 2u);
   EXPECT_EQ(s.words[0].text, "Hello");
   EXPECT_EQ(s.words[1].text, "world");
@@ -66,12 +66,12 @@ TEST(EspeakTest, timing_lines_up_with_the_audio) {
   const SpokenText s = speak("Hello world.", {});
   double vowel = 0.0, pause = 0.0;
   for (const auto& p : s.phones) {
-    if (p.phone == "oU") {
+    if (p.label == "oU") {
       vowel = mean_level(s, p.start_s, p.end_s);
     }
   }
   const auto& last = s.phones.back();
-  ASSERT_TRUE(is_pause(last.phone));
+  ASSERT_TRUE(is_pause(last.label));
   pause = mean_level(s, last.start_s + 0.02, last.end_s);
   // The vowel is loud; the final pause is (nearly) silent.
   EXPECT_GT(vowel, 0.02);
@@ -84,7 +84,7 @@ TEST(EspeakTest, is_deterministic_and_follows_the_rate) {
   EXPECT_EQ(a.samples, b.samples);
   ASSERT_EQ(a.phones.size(), b.phones.size());
   for (std::size_t i = 0; i < a.phones.size(); ++i) {
-    EXPECT_EQ(a.phones[i].phone, b.phones[i].phone);
+    EXPECT_EQ(a.phones[i].label, b.phones[i].label);
     EXPECT_EQ(a.phones[i].start_s, b.phones[i].start_s);
     EXPECT_EQ(a.phones[i].end_s, b.phones[i].end_s);
   }
@@ -120,10 +120,10 @@ TEST(EspeakTest, words_are_cut_from_utf8_text) {
 TEST(EspeakTest, phones_drive_simulation_with_the_audio_duration) {
   const SpokenText s = speak("The birch canoe slid on the smooth planks.", {});
   expect_contiguous_cover(s);
-  ema::SimulateOptions o;
+  synth::SimulateOptions o;
   o.sample_rate_hz = 200.0;
-  const ema::CoilLayout layout = ema::standard_coil_layout();
-  const ema::Recording r = ema::simulate(s.phones, layout, o);
+  const synth::CoilLayout layout = synth::standard_coil_layout();
+  const ema::Recording r = synth::simulate(s.phones, layout, o);
   EXPECT_EQ(r.num_frames(), std::llround(s.duration_s() * 200.0));
   EXPECT_NEAR(r.duration_s(), s.duration_s(), 0.5 / 200.0);
   EXPECT_EQ(r.metadata().at("simulated"), "true");

@@ -1,4 +1,4 @@
-#include "ema/simulate.h"
+#include "synth/simulate.h"
 
 #include "core/error.h"
 
@@ -11,7 +11,7 @@
 #include <sstream>
 #include <unordered_map>
 
-namespace artimate::ema {
+namespace artimate::synth {
 
 namespace {
 
@@ -441,7 +441,7 @@ double dominance_of(const Dominance& d, int group) {
 
 std::string segment_place(const std::vector<PhoneSegment>& phones, std::size_t i) {
   std::ostringstream s;
-  s << "segment " << i << " ('" << phones[i].phone << "', " << phones[i].start_s << "–"
+  s << "segment " << i << " ('" << phones[i].label << "', " << phones[i].start_s << "–"
     << phones[i].end_s << " s)";
   return s.str();
 }
@@ -463,8 +463,8 @@ void check_phones(const std::vector<PhoneSegment>& phones) {
                        segment_place(phones, i - 1) + " ends (sorted, non-overlapping " +
                        "segments expected)");
     }
-    if (table.resolve(s.phone) < 0) {
-      throw InputError(unknown_phone_message(s.phone) + " at " + segment_place(phones, i));
+    if (table.resolve(s.label) < 0) {
+      throw InputError(unknown_phone_message(s.label) + " at " + segment_place(phones, i));
     }
   }
 }
@@ -562,16 +562,16 @@ std::vector<Interval> build_plan(const std::vector<PhoneSegment>& phones,
     if (s.start_s > t + 1e-9) {  // unlabelled time is silence
       plan.push_back(make_interval("_", t, s.start_s, to_si(pause.value), pause));
     }
-    const int r = table.resolve(s.phone);
+    const int r = table.resolve(s.label);
     const Row& row = kRows[r];
     const double start = std::max(s.start_s, t);
     if (const auto d = table.diphthong.find(row.name); d != table.diphthong.end()) {
       const double mid = 0.5 * (start + s.end_s);
-      plan.push_back(make_interval(s.phone, start, mid, to_si(kRows[d->second.first].value), row));
+      plan.push_back(make_interval(s.label, start, mid, to_si(kRows[d->second.first].value), row));
       plan.push_back(
-          make_interval(s.phone, mid, s.end_s, to_si(kRows[d->second.second].value), row));
+          make_interval(s.label, mid, s.end_s, to_si(kRows[d->second.second].value), row));
     } else {
-      plan.push_back(make_interval(s.phone, start, s.end_s, to_si(row.value), row));
+      plan.push_back(make_interval(s.label, start, s.end_s, to_si(row.value), row));
     }
     t = s.end_s;
   }
@@ -830,7 +830,7 @@ std::string join_labels(const std::vector<PhoneSegment>& phones) {
     if (!s.empty()) {
       s += ' ';
     }
-    s += p.phone;
+    s += p.label;
   }
   return s;
 }
@@ -1043,7 +1043,7 @@ std::vector<PlannedTarget> plan_targets(const std::vector<PhoneSegment>& phones,
   return out;
 }
 
-Recording simulate(const std::vector<PhoneSegment>& phones, const CoilLayout& layout,
+ema::Recording simulate(const std::vector<PhoneSegment>& phones, const CoilLayout& layout,
                    const SimulateOptions& options) {
   check_phones(phones);
   check_layout(layout);
@@ -1060,8 +1060,8 @@ Recording simulate(const std::vector<PhoneSegment>& phones, const CoilLayout& la
   const Geometry geometry(layout);
   const int nc = static_cast<int>(layout.names.size());
 
-  Recording rec(layout.names, num_frames, fs);
-  rec.set_quality_kind(QualityKind::rms);
+  ema::Recording rec(layout.names, num_frames, fs);
+  rec.set_quality_kind(ema::QualityKind::rms);
   if (options.with_orientation) {
     rec.enable_orientation();
   }
@@ -1230,7 +1230,7 @@ std::vector<PhoneSegment> corpus_phones(const CorpusOptions& o) {
         return;
       }
     }
-    out.push_back({phone, t, end});
+    out.push_back({t, end, phone});
     t = end;
   };
   push("_", rng.uniform(o.pause_min_s, o.pause_max_s));
@@ -1270,4 +1270,4 @@ const std::vector<std::string>& builtin_sentences() {
   return list;
 }
 
-} // namespace artimate::ema
+} // namespace artimate::synth

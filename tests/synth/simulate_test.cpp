@@ -1,4 +1,4 @@
-#include "ema/simulate.h"
+#include "synth/simulate.h"
 
 #include "core/error.h"
 #include "core/rigid.h"
@@ -12,8 +12,11 @@
 #include <cstring>
 #include <set>
 
-namespace artimate::ema {
+namespace artimate::synth {
 namespace {
+
+using ema::QualityKind;
+using ema::Recording;
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -86,14 +89,14 @@ TEST(SimulateTest, same_seed_gives_identical_recording) {
   const auto again = sentence();
   ASSERT_EQ(again.size(), phones.size());
   for (std::size_t i = 0; i < phones.size(); ++i) {
-    EXPECT_EQ(again[i].phone, phones[i].phone);
+    EXPECT_EQ(again[i].label, phones[i].label);
     EXPECT_EQ(again[i].start_s, phones[i].start_s);
     EXPECT_EQ(again[i].end_s, phones[i].end_s);
   }
 }
 
 TEST(SimulateTest, labels_every_output_as_simulated) {
-  const std::vector<PhoneSegment> phones = {{"_", 0.0, 0.2}, {"t", 0.2, 0.3}, {"aI", 0.3, 0.5}};
+  const std::vector<PhoneSegment> phones = {{0.0, 0.2, "_"}, {0.2, 0.3, "t"}, {0.3, 0.5, "aI"}};
   const auto layout = standard_coil_layout();
   const Recording r = simulate(phones, layout, {});
   EXPECT_EQ(r.metadata().at("simulated"), "true");
@@ -126,7 +129,7 @@ TEST(SimulateTest, static_posture_matches_hand_computed_jaw_rotation) {
   // A single segment has no neighbours to blend with and starts on its target, so the
   // coils sit still at the /A:/ posture: jaw 7°, body x −4, body z −4, tip x −1, tip z −2 mm.
   const auto layout = standard_coil_layout();
-  const Recording r = simulate({{"A:", 0.0, 1.0}}, layout, clean());
+  const Recording r = simulate({{0.0, 1.0, "A:"}}, layout, clean());
   const double th = 7.0 * kPi / 180.0;
   const Eigen::Vector3d pivot(-0.09, 0.0, 0.0);
   auto rotate = [&](const Eigen::Vector3d& p) {
@@ -154,7 +157,7 @@ TEST(SimulateTest, jaw_follows_closed_form_critically_damped_step) {
   SimulateOptions o = clean(250.0);
   o.coarticulation = 0.0;
   o.anticipation_s = 0.0;
-  const Recording r = simulate({{"_", 0.0, 1.0}, {"t", 1.0, 2.0}}, layout, o);
+  const Recording r = simulate({{0.0, 1.0, "_"}, {1.0, 2.0, "t"}}, layout, o);
   const double th0 = 1.0 * kPi / 180.0, th1 = 1.5 * kPi / 180.0, w = kJawOmega * 1.25;
   for (std::int64_t f = 0; f < r.num_frames(); f += 5) {
     const double tau = r.time_s(f) - 1.0;
@@ -264,8 +267,8 @@ TEST(SimulateTest, noise_sigma_matches_request_on_static_recording) {
   SimulateOptions o;
   o.noise_sigma_m = 5e-4;
   o.seed = 11;
-  const Recording quiet = simulate({{"_", 0.0, 10.0}}, layout, clean());
-  const Recording r = simulate({{"_", 0.0, 10.0}}, layout, o);
+  const Recording quiet = simulate({{0.0, 10.0, "_"}}, layout, clean());
+  const Recording r = simulate({{0.0, 10.0, "_"}}, layout, o);
   double sum = 0.0, sum2 = 0.0;
   std::int64_t n = 0;
   for (std::int64_t f = 0; f < r.num_frames(); ++f) {
@@ -386,7 +389,7 @@ TEST(SimulateTest, thirty_minute_corpus_has_exact_length) {
   co.duration_s = 1800.0;
   const auto phones = corpus_phones(co);
   ASSERT_FALSE(phones.empty());
-  EXPECT_EQ(phones.front().phone, "_");
+  EXPECT_EQ(phones.front().label, "_");
   EXPECT_EQ(phones.front().start_s, 0.0);
   EXPECT_EQ(phones.back().end_s, 1800.0);
   std::size_t pauses = 0;
@@ -395,8 +398,8 @@ TEST(SimulateTest, thirty_minute_corpus_has_exact_length) {
     if (i > 0) {
       EXPECT_EQ(phones[i].start_s, phones[i - 1].end_s);
     }
-    ASSERT_TRUE(is_known_phone(phones[i].phone)) << phones[i].phone;
-    pauses += phones[i].phone == "_";
+    ASSERT_TRUE(is_known_phone(phones[i].label)) << phones[i].label;
+    pauses += phones[i].label == "_";
   }
   // Speech runs at 8–16 phones per second; every sentence ends in a pause.
   const double per_s = double(phones.size() - pauses) / 1800.0;
@@ -508,7 +511,7 @@ TEST(SimulateTest, coil_layout_helpers) {
 
 TEST(SimulateTest, rejects_bad_input_and_leaves_it_unchanged) {
   const CoilLayout layout = standard_coil_layout();
-  const std::vector<PhoneSegment> good = {{"_", 0.0, 0.1}, {"t", 0.1, 0.2}};
+  const std::vector<PhoneSegment> good = {{0.0, 0.1, "_"}, {0.1, 0.2, "t"}};
   auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
   auto expect_throw = [&](std::vector<PhoneSegment> phones, CoilLayout l, SimulateOptions o,
                           bool plan_throws = true) {
@@ -521,7 +524,7 @@ TEST(SimulateTest, rejects_bad_input_and_leaves_it_unchanged) {
     }
     ASSERT_EQ(phones.size(), phones_copy.size());
     for (std::size_t i = 0; i < phones.size(); ++i) {
-      EXPECT_EQ(phones[i].phone, phones_copy[i].phone);
+      EXPECT_EQ(phones[i].label, phones_copy[i].label);
       EXPECT_TRUE(same(phones[i].start_s, phones_copy[i].start_s));
       EXPECT_TRUE(same(phones[i].end_s, phones_copy[i].end_s));
     }
@@ -532,12 +535,12 @@ TEST(SimulateTest, rejects_bad_input_and_leaves_it_unchanged) {
     }
   };
   expect_throw({}, layout, {});
-  expect_throw({{"t", 0.2, 0.1}}, layout, {});                     // end before start
-  expect_throw({{"t", -0.1, 0.1}}, layout, {});                    // negative start
-  expect_throw({{"t", 0.0, 0.2}, {"d", 0.1, 0.3}}, layout, {});    // overlap
-  expect_throw({{"t", 0.0, std::nan("")}}, layout, {});            // NaN
-  expect_throw({{"t", 0.0, 0.1}, {"blorp", 0.1, 0.2}}, layout, {}); // unknown phone
-  expect_throw({{"t", 0.0, 0.001}}, layout, {}, false);            // shorter than a frame
+  expect_throw({{0.2, 0.1, "t"}}, layout, {});                     // end before start
+  expect_throw({{-0.1, 0.1, "t"}}, layout, {});                    // negative start
+  expect_throw({{0.0, 0.2, "t"}, {0.1, 0.3, "d"}}, layout, {});    // overlap
+  expect_throw({{0.0, std::nan(""), "t"}}, layout, {});            // NaN
+  expect_throw({{0.0, 0.1, "t"}, {0.1, 0.2, "blorp"}}, layout, {}); // unknown phone
+  expect_throw({{0.0, 0.001, "t"}}, layout, {}, false);            // shorter than a frame
 
   CoilLayout bad = layout;
   bad.rest.pop_back();
@@ -587,4 +590,4 @@ TEST(SimulateTest, rejects_bad_input_and_leaves_it_unchanged) {
 }
 
 } // namespace
-} // namespace artimate::ema
+} // namespace artimate::synth

@@ -49,6 +49,7 @@
 /// through a fixed generator (xoshiro256**), so the output is identical on every platform.
 
 #include "ema/recording.h"
+#include "ema/segmentation.h"
 
 #include <Eigen/Core>
 
@@ -59,7 +60,7 @@
 #include <string_view>
 #include <vector>
 
-namespace artimate::ema {
+namespace artimate::synth {
 
 /// Name and version written to metadata "simulator".
 inline constexpr const char* kSimulatorName = "artimate-ema-simulate/1";
@@ -131,12 +132,9 @@ struct StandardLayoutOptions {
 /// [RefNasion, RefLeftMastoid, RefRightMastoid].
 CoilLayout standard_coil_layout(const StandardLayoutOptions& options = {});
 
-/// \brief One labelled phone, seconds from the start of the recording.
-struct PhoneSegment {
-  std::string phone;   ///< espeak-ng name ("t", "aI", "_:"), or a silence label
-  double start_s = 0.0;
-  double end_s = 0.0;
-};
+/// \brief A phone: ema::Segment with the espeak-ng name ("t", "aI", "_:") or a silence
+/// label as its label, seconds from the start of the recording.
+using PhoneSegment = ema::Segment;
 
 /// \brief Per-articulator dominance of a phone, each in (0, 1].
 struct Dominance {
@@ -238,7 +236,7 @@ std::vector<PlannedTarget> plan_targets(const std::vector<PhoneSegment>& phones,
 ///        time before the first segment and between segments is treated as silence
 /// \throws InputError for an empty or unsorted phone list, an unknown phone, an invalid
 ///         layout (sizes, duplicate or empty names, non-finite rest) or options out of range
-Recording simulate(const std::vector<PhoneSegment>& phones, const CoilLayout& layout,
+ema::Recording simulate(const std::vector<PhoneSegment>& phones, const CoilLayout& layout,
                    const SimulateOptions& options = {});
 
 struct CorpusOptions {
@@ -262,4 +260,4 @@ std::vector<PhoneSegment> corpus_phones(const CorpusOptions& options = {});
 /// \brief The built-in sentences' text, in the order corpus_phones() uses them.
 const std::vector<std::string>& builtin_sentences();
 
-} // namespace artimate::ema
+} // namespace artimate::synth
