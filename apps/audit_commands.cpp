@@ -23,6 +23,8 @@ struct AuditCommand {
   double radius_edge_ratio = 2.0;
   int threads = 0;
   bool no_plots = false;
+  bool no_contact = false;
+  double shell_thickness_mm = 2.0;
   bool force = false;
   bool json = false;
 };
@@ -34,17 +36,26 @@ int run_audit(const AuditCommand& o, const Context& context) {
   if (!(o.radius_edge_ratio > 1.0)) {
     throw UsageError("--radius-edge must be > 1");
   }
+  if (!(o.shell_thickness_mm > 0.0)) {
+    throw UsageError("--shell-thickness must be > 0 (mm)");
+  }
   if (o.threads < 0) {
     throw UsageError("--threads must be >= 0 (0 = one per core)");
   }
   pipeline::AuditJobOptions options;
   options.out_dir = o.out;
   options.replace = o.force;
-  options.frames = o.frames;
-  options.modes = o.modes;
-  options.vtk_frames = o.vtk_frames;
-  options.vtk_modes = o.vtk_modes;
+  if (!o.frames.empty()) {
+    options.frames = parse_frame_selection(o.frames, "--frames");
+  }
+  options.modes = compare::parse_modes(o.modes);
+  options.vtk = parse_vtk_frame_choice(o.vtk_frames, "--vtk-frames");
+  if (!o.vtk_modes.empty()) {
+    options.vtk_modes = compare::parse_modes(o.vtk_modes);
+  }
   options.plots = !o.no_plots;
+  options.contact = !o.no_contact;
+  options.contact_options.open_shell_thickness_m = o.shell_thickness_mm * 1e-3;
   options.num_threads = o.threads;
   options.tetrahedralize.max_volume = o.max_tet_volume_mm3 * 1e-9;
   options.tetrahedralize.max_radius_edge_ratio = o.radius_edge_ratio;
@@ -81,7 +92,13 @@ void register_audit_commands(CLI::App& app, Context& context) {
   cmd->add_option("--radius-edge", o->radius_edge_ratio,
                   "Largest tet radius-edge ratio (TetGen -q; default 2)");
   cmd->add_option("--threads", o->threads, "Worker threads (default 0 = one per core)");
-  cmd->add_flag("--no-plots", o->no_plots, "Do not render volume_ratio.png and j_histogram.png");
+  cmd->add_flag("--no-plots", o->no_plots,
+                "Do not render volume_ratio.png, j_histogram.png and penetration.png");
+  cmd->add_flag("--no-contact", o->no_contact,
+                "Do not measure the skinned tongue's penetration into the rigid parts");
+  cmd->add_option("--shell-thickness", o->shell_thickness_mm,
+                  "Thickness of open rigid shells for contact, mm: behind the faces by up to this "
+                  "counts as inside (default 2)");
   cmd->add_flag("--force", o->force, "Replace an existing output folder");
   cmd->add_flag("--json", o->json, "Print report.json instead of the summary");
   cmd->callback([o, &context] {

@@ -20,11 +20,14 @@ default)
   bundle
   "${render[@]}" "$exe" audit out/default --out a --frames 0-500:10 --mode lbs-vp,dqs-vp,corrected \
       --vtk-frames 0-500:100 "${plots[@]}" > out.txt 2> err.txt || fail "audit failed: $(cat err.txt)"
-  for f in report.json frames.csv vtk/lbs-vp.pvd vtk/lbs-vp/frame_000000.vtu vtk/lbs-vp/frame_000500.vtu \
-           vtk/worst_lbs-vp.vtu; do
+  for f in report.json frames.csv contact.csv vtk/lbs-vp.pvd vtk/lbs-vp/frame_000000.vtu \
+           vtk/lbs-vp/frame_000500.vtu vtk/worst_lbs-vp.vtu; do
     [ -s "a/$f" ] || fail "missing a/$f"
   done
-  [ "${#plots[@]}" -eq 0 ] && { [ -s a/volume_ratio.png ] && [ -s a/j_histogram.png ] || fail "no plots"; }
+  [ "${#plots[@]}" -eq 0 ] && { [ -s a/volume_ratio.png ] && [ -s a/j_histogram.png ] && [ -s a/penetration.png ] \
+    || fail "no plots"; }
+  grep -q "penetration of the skinned tongue" out.txt || fail "no contact line: $(cat out.txt)"
+  [ "$(wc -l < a/contact.csv)" -eq $((1 + 51 * 4)) ] || fail "contact.csv rows: $(wc -l < a/contact.csv)"
   grep -q "lbs-vp-corrected" out.txt || fail "no table in the summary: $(cat out.txt)"
   grep -q "tet and surface volumes agree" out.txt || fail "no agreement line"
   [ "$(wc -l < out.txt)" -le 24 ] || fail "summary longer than a screen"
@@ -41,13 +44,17 @@ assert modes["lbs-vp"]["min_ratio"] < 0.99
 assert abs(modes["lbs-vp-corrected"]["max_abs_change"]) < 1e-9
 assert r["tet_mesh"]["tets"] > 1000
 assert r["vtk"]["frames"] == [0, 100, 200, 300, 400, 500]
+c = r["contact"]
+assert [p["part"] for p in c["parts"]] == ["mandible", "lower_teeth", "maxilla", "upper_teeth"], c["parts"]
+assert c["max_depth_mm"] > 1.0, c["max_depth_mm"]  # the skinned default passes into the palate
+assert c["frames_with_contact"] > 0
 PY
   # --json prints the report; an existing output is kept without --force.
   "$exe" --quiet audit out/default --out b --frames 0-20 --mode lbs --vtk-frames none --no-plots --json > b.json \
     || fail "--json failed"
   python3 -c "import json; r=json.load(open('b.json')); assert len(r['volume_audit']['modes'])==2" || fail "--json"
   before=$(sha256sum a/report.json)
-  expect_error "a: exists.*--force" "$exe" audit out/default --out a --frames 0-20
+  expect_error "a: already exists.*--force" "$exe" audit out/default --out a --frames 0-20
   [ "$before" = "$(sha256sum a/report.json)" ] || fail "output changed"
   "$exe" --quiet audit out/default --out a --frames 0-20 --no-plots --force || fail "--force failed"
   ;;

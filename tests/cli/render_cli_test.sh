@@ -47,7 +47,7 @@ render)
   grep -q "tongue coloured by asymmetry_mm" out.txt || fail "no summary: $(cat out.txt)"
   # Refuses to overwrite and leaves the files as they were.
   before=$(sha256sum r/frame_000000_sagittal.png)
-  expect_error 1 "frame_000000_sagittal.png: exists.*--force" \
+  expect_error 1 "frame_000000_sagittal.png: already exists.*--force" \
       "$exe" render $B --frames 0 --view sagittal --size 320x240 -o r
   [ "$before" = "$(sha256sum r/frame_000000_sagittal.png)" ] || fail "file changed"
   "$exe" --quiet render $B --frames 0 --view sagittal --size 320x240 -o r --force || fail "--force"
@@ -83,7 +83,7 @@ no_model)
   ;;
 frame_range)
   bundle
-  expect_error 1 "frame 100000 .*out of range \[0, [0-9]+\] .*frames" \
+  expect_error 1 "--frames: frame 100000 is out of range \(the animation has [0-9]+ frames" \
       "$exe" render $B --frames 0,100000 -o r
   [ ! -e r ] || fail "output written"
   expect_error 1 "frame 100000 out of range" "$exe" view $B --screenshot s.png --frame 100000

@@ -225,7 +225,7 @@ b = sys.argv[1]
 m = json.load(open(b + '/manifest.json'))
 r = json.load(open(b + '/validation/report.json'))
 assert m['num_frames'] == 20 and len(m['parts']) == 5, m
-assert m['parts'][0] == {'name': 'tongue', 'binding': 'skinned', 'vertices': 370, 'faces': 736}, m['parts'][0]
+assert m['parts'][0] == {'name': 'tongue', 'binding': 'skinned', 'tongue': True, 'vertices': 370, 'faces': 736}, m['parts'][0]
 assert m['skinning']['exports'] == 'lbs' and m['skinning']['vtk'] == 'dqs', m['skinning']
 assert r['ik']['layout_fit_rms_mm'] < 5.0, r['ik']
 assert r['ik']['unreached_targets'] == 0, r['ik']
