@@ -40,10 +40,24 @@ int run_audit(const AuditCommand& o, const Context& context) {
   pipeline::AuditJobOptions options;
   options.out_dir = o.out;
   options.replace = o.force;
-  options.frames = o.frames;
-  options.modes = o.modes;
-  options.vtk_frames = o.vtk_frames;
-  options.vtk_modes = o.vtk_modes;
+  if (!o.frames.empty()) {
+    options.frames = parse_frame_selection(o.frames, "--frames");
+  }
+  options.modes = compare::parse_modes(o.modes);
+  using Mode = pipeline::VtkFrameChoice::Mode;
+  if (o.vtk_frames == "auto") {
+    options.vtk.mode = Mode::automatic;
+  } else if (o.vtk_frames == "none") {
+    options.vtk.mode = Mode::none;
+  } else if (o.vtk_frames == "all") {
+    options.vtk.mode = Mode::all;
+  } else {
+    options.vtk.mode = Mode::listed;
+    options.vtk.frames = parse_frame_selection(o.vtk_frames, "--vtk-frames");
+  }
+  if (!o.vtk_modes.empty()) {
+    options.vtk_modes = compare::parse_modes(o.vtk_modes);
+  }
   options.plots = !o.no_plots;
   options.num_threads = o.threads;
   options.tetrahedralize.max_volume = o.max_tet_volume_mm3 * 1e-9;

@@ -111,6 +111,62 @@ std::vector<std::string> split_list(std::string_view text, std::string_view opti
   return out;
 }
 
+pipeline::FrameSelection parse_frame_selection(std::string_view text, std::string_view option) {
+  const std::string opt(option);
+  const std::string_view all = trim(text);
+  if (all.empty()) {
+    throw UsageError(opt + ": empty frame list (expected e.g. 0,10,20-30, 40-100:20 or all)");
+  }
+  pipeline::FrameSelection sel;
+  sel.what = opt;
+  if (all == "all") {
+    return sel;
+  }
+  sel.all = false;
+  for (const std::string& item : split_list(all, option)) {
+    const std::string bad = opt + ": '" + item + "' is not a frame N, a range A-B or A-B:STEP";
+    std::string_view range = item;
+    std::int64_t step = 1;
+    if (const auto colon = item.find(':'); colon != std::string::npos) {
+      const auto st = parse_int(trim(std::string_view(item).substr(colon + 1)));
+      if (!st) {
+        throw UsageError(bad);
+      }
+      if (*st < 1) {
+        throw UsageError(opt + ": the step in '" + item + "' must be at least 1");
+      }
+      step = *st;
+      range = std::string_view(item).substr(0, colon);
+    }
+    const auto dash = range.find('-', 1); // a leading '-' is a sign: a negative frame
+    pipeline::FrameSelection::Range r;
+    r.step = step;
+    if (dash == std::string_view::npos) {
+      const auto f = parse_int(trim(range));
+      if (!f || step != 1) {
+        throw UsageError(step != 1 ? opt + ": '" + item + "': a step needs a range A-B:STEP" : bad);
+      }
+      r.first = r.last = *f;
+    } else {
+      const auto a = parse_int(trim(range.substr(0, dash)));
+      const auto b = parse_int(trim(range.substr(dash + 1)));
+      if (!a || !b) {
+        throw UsageError(bad);
+      }
+      r.first = *a;
+      r.last = *b;
+      if (r.last < r.first) {
+        throw UsageError(opt + ": the range '" + item + "' runs backwards");
+      }
+    }
+    if (r.first < 0) {
+      throw UsageError(opt + ": frame " + std::to_string(r.first) + " in '" + item + "' is negative");
+    }
+    sel.ranges.push_back(r);
+  }
+  return sel;
+}
+
 std::string parse_error_of(const std::function<void(const std::string&)>& parse,
                            const std::string& text) {
   try {

@@ -9,6 +9,7 @@
 /// runs the action after parsing and maps exceptions to exit codes.
 
 #include "core/progress.h"
+#include "pipeline/frames.h"
 
 #include <nlohmann/json_fwd.hpp>
 
@@ -117,6 +118,13 @@ std::vector<std::string> split_list(std::string_view text, std::string_view opti
 /// error (exit 2) naming the problem.
 std::string parse_error_of(const std::function<void(const std::string&)>& parse,
                            const std::string& text);
+
+/// \brief The one parser of frame lists: comma-separated items `N`, `A-B` (inclusive) and
+/// `A-B:S` (every S-th frame from A, B itself included), or `all`. Resolved against the frame
+/// count by the job (pipeline::FrameSelection::resolve).
+/// \throws UsageError naming `option` for an empty list or item, a non-number, a negative
+///         frame, a range that runs backwards or a step < 1
+pipeline::FrameSelection parse_frame_selection(std::string_view text, std::string_view option);
 
 /// Formats a double with `decimals` decimals ("nan" for NaN).
 std::string fixed(double value, int decimals);

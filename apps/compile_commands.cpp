@@ -1,7 +1,9 @@
 // `artimate compile [CONFIG.toml]`: the production path (pipeline/compile.h).
 #include "apps/cli.h"
 #include "apps/commands.h"
+#include "core/error.h"
 #include "pipeline/compile.h"
+#include "pipeline/reports.h"
 
 #include <CLI/CLI.hpp>
 
@@ -39,13 +41,13 @@ struct CompileCommand {
 /// Output flags that apply to the embedded default as well as to a CONFIG.
 void apply_output_flags(const CompileCommand& o, pipeline::Config& c) {
   if (o.vtk || o.vtk_every != kNotGiven || !o.vtk_frames.empty()) {
-    c.vtk = true;
+    c.output.vtk = true;
   }
   if (o.vtk_every != kNotGiven) {
-    c.vtk_every = o.vtk_every;
+    c.output.vtk_every = o.vtk_every;
   }
   if (!o.vtk_frames.empty()) {
-    c.vtk_frames.clear();
+    c.output.vtk_frames.clear();
     for (const auto& item : split_list(o.vtk_frames, "--vtk-frames")) {
       std::size_t used = 0;
       long long f = -1;
@@ -57,20 +59,24 @@ void apply_output_flags(const CompileCommand& o, pipeline::Config& c) {
       if (used != item.size() || f < 0) {
         throw UsageError("--vtk-frames: '" + item + "' is not a frame number (0, 1, 2, ...)");
       }
-      c.vtk_frames.push_back(f);
+      c.output.vtk_frames.push_back(f);
     }
   }
   if (!o.skinning.empty()) {
-    c.skinning = o.skinning;
+    try {
+      c.output.skinning = rig::parse_skinning_method(o.skinning);
+    } catch (const InputError& e) {
+      throw InputError(std::string("--skinning: ") + e.what());
+    }
   }
   if (o.smooth_targets != kNotGivenHz) {
-    c.target_smooth_hz = o.smooth_targets;
+    c.ik.targets.smooth_hz = o.smooth_targets;
   }
   if (o.fit_layout) {
-    c.fit_layout = true;
+    c.ik.targets.fit_layout = true;
   }
   if (o.volume_correction) {
-    c.volume_correction = true;
+    c.output.volume_correction = true;
   }
 }
 
@@ -98,13 +104,13 @@ int run_compile(const CompileCommand& o, const Context& context) {
   } else {
     pipeline::Config c = pipeline::read_config(o.config);
     if (!o.ema.empty()) {
-      c.ema_file = o.ema;
+      c.ema.file = o.ema;
     }
     if (!o.armature.empty()) {
-      c.armature = o.armature;
+      c.model.armature = o.armature;
     }
     if (!o.seeds.empty()) {
-      c.seeds = o.seeds;
+      c.model.seeds = o.seeds;
     }
     if (!o.name.empty()) {
       c.name = o.name;
@@ -112,7 +118,7 @@ int run_compile(const CompileCommand& o, const Context& context) {
     for (const auto& m : o.models) {
       const std::string stem = fs::path(m).stem().string();
       bool found = false;
-      for (auto& p : c.parts) {
+      for (auto& p : c.model.parts) {
         if (p.name == stem) {
           p.file = m;
           found = true;
@@ -120,7 +126,7 @@ int run_compile(const CompileCommand& o, const Context& context) {
       }
       if (!found) {
         std::string names;
-        for (const auto& p : c.parts) {
+        for (const auto& p : c.model.parts) {
           names += (names.empty() ? "" : ", ") + p.name;
         }
         throw UsageError("--model " + m + ": its name '" + stem +
@@ -128,14 +134,15 @@ int run_compile(const CompileCommand& o, const Context& context) {
       }
     }
     if (!o.out.empty()) {
-      c.out_dir = o.out;
+      c.output.dir = o.out;
     }
     apply_output_flags(o, c);
     r = pipeline::compile(c, options, bar.callback());
   }
   bar.finish();
-  print_warnings(context.globals, r.warnings);
-  print_report(context.globals, r.report, r.summary, o.json);
+  print_warnings(context.globals, r.bundle.warnings);
+  print_report(context.globals, pipeline::report_json(r.bundle, r.bundle.production->config.output.vtk),
+               pipeline::compile_summary(r), o.json);
   return kExitSuccess;
 }
 

@@ -7,6 +7,8 @@
 #include "ema/channel_map.h"
 #include "ema/filter.h"
 #include "ema/head_correct.h"
+#include "ema/preprocess.h"
+#include "pipeline/reports.h"
 #include "ema/read.h"
 #include "ema/repair.h"
 #include "ema/segmentation.h"
@@ -370,89 +372,75 @@ int run_convert(const ConvertOptions& o, const Context& context) {
                   std::to_string(rec.num_frames()) + " frames at " +
                   rate_text(rec.sample_rate_hz()) + " Hz");
 
-  progress.update("checking samples", 0.15);
+  progress.update("preprocessing", 0.15);
+  // The chain `artimate compile` runs (ema/preprocess.h), each step as asked.
+  ema::PreprocessOptions pre;
+  pre.bad_samples.reset();
+  if (o.max_rms) {
+    pre.bad_samples = ema::BadSampleOptions{};
+    pre.bad_samples->max_rms = o.max_rms;
+    pre.bad_samples->check_ndi_status = false; // the NDI reader has applied the status already
+  }
+  pre.repair.reset();
+  if (o.repair) {
+    pre.repair = ema::RepairOptions{};
+    pre.repair->interpolate = true;
+    pre.repair->max_gap_s = o.max_gap_ms * 1e-3;
+  }
+  pre.reference_coils = references;
+  if (o.reference_frame) {
+    pre.head.reference = ema::HeadReference::frame;
+    pre.head.reference_frame = *o.reference_frame;
+  }
+  pre.smooth_hz = o.smooth_hz.value_or(0.0);
+  if (o.smooth_hz && !(*o.smooth_hz > 0.0)) {
+    throw UsageError("--smooth: the cutoff must be > 0 Hz");
+  }
+  pre.resample_hz = o.resample_hz.value_or(0.0);
+  if (o.resample_hz && !(*o.resample_hz > 0.0)) {
+    throw UsageError("--resample: the rate must be > 0 Hz");
+  }
   BadSummary bad;
-  rec = apply_rms_check(rec, o.max_rms, bad);
-  summarise(rec, bad);
+  summarise(rec, bad); // invalid as read; with --max-rms, as marked (below)
+  ema::PreprocessResult result = ema::preprocess(std::move(rec), pre, [&](std::string_view stage, double f) {
+    progress.update(stage, 0.15 + 0.7 * f);
+  });
+  rec = std::move(result.recording);
+  const ema::PreprocessReport& r = result.report;
+  report["preprocessing"] = pipeline::to_json(r);
+  if (r.bad_samples) {
+    bad.invalid = r.bad_samples->invalid;
+    bad.rms_checked = r.bad_samples->rms_checked;
+  }
   report["bad_samples"] = bad.invalid;
   notes.push_back("bad samples: " + std::to_string(bad.invalid) +
                   (bad.rms_checked ? " (RMS over " + rate_text(*o.max_rms) + " included)" : ""));
-
-  if (o.repair) {
-    progress.update("repairing gaps", 0.3);
-    ema::RepairOptions repair;
-    repair.interpolate = true;
-    repair.max_gap_s = o.max_gap_ms * 1e-3;
-    ema::RepairResult r = ema::repair_gaps(rec, repair);
-    rec = std::move(r.recording);
-    const std::int64_t left = r.total.gaps - r.total.repaired_gaps;
-    report["repair"] = {{"max_gap_ms", o.max_gap_ms},
-                        {"max_gap_frames", r.max_gap_frames},
-                        {"gaps", r.total.gaps},
-                        {"repaired_gaps", r.total.repaired_gaps},
-                        {"repaired_samples", r.total.repaired_samples},
-                        {"gaps_left", left},
-                        {"unrepaired_samples", r.total.unrepaired_samples}};
-    std::string note = "repair: " + std::to_string(r.total.repaired_gaps) + " gaps filled (" +
-                       std::to_string(r.total.repaired_samples) + " samples), " +
-                       std::to_string(left) + " gaps left (" +
-                       std::to_string(r.total.unrepaired_samples) + " samples";
-    const std::string why = gap_summary(r.gaps);
+  if (r.repair) {
+    const ema::RepairCounts& t = r.repair->total;
+    std::string note = "repair: " + std::to_string(t.repaired_gaps) + " gaps filled (" +
+                       std::to_string(t.repaired_samples) + " samples), " +
+                       std::to_string(t.gaps - t.repaired_gaps) + " gaps left (" +
+                       std::to_string(t.unrepaired_samples) + " samples";
+    const std::string why = gap_summary(r.repair->unrepaired);
     note += why.empty() ? ")" : "; " + why + ")";
     notes.push_back(note);
   }
-
-  if (!references.empty()) {
-    progress.update("head correction", 0.45);
-    ema::HeadCorrectOptions head;
-    if (o.reference_frame) {
-      head.reference = ema::HeadReference::frame;
-      head.reference_frame = *o.reference_frame;
-    }
-    ema::HeadCorrection h = ema::head_correct(rec, references, head);
-    rec = std::move(h.recording);
-    const std::int64_t unfitted = h.num_too_few_reference + h.num_degenerate;
-    report["head_correction"] = {
-        {"reference_coils", references},
-        {"reference", o.reference_frame ? "frame " + std::to_string(*o.reference_frame) : "mean"},
-        {"residual_max_mm", m_to_mm(h.max_residual_m)},
-        {"frames_not_fitted", unfitted},
-        {"frames_too_few_reference", h.num_too_few_reference},
-        {"frames_degenerate", h.num_degenerate}};
+  if (r.head_correction) {
+    const auto& h = *r.head_correction;
     notes.push_back("head correction: " + std::to_string(references.size()) +
                     " reference coils, residual max " + fixed(m_to_mm(h.max_residual_m), 3) +
-                    " mm, " + std::to_string(unfitted) + " frames not fitted");
+                    " mm, " + std::to_string(h.frames_without_fit()) + " frames not fitted");
   }
-
-  if (o.smooth_hz) {
-    progress.update("smoothing", 0.6);
-    ema::SmoothResult s = ema::smooth(rec, *o.smooth_hz);
-    rec = std::move(s.recording);
-    report["smooth"] = {{"cutoff_hz", *o.smooth_hz},
-                        {"order", s.filter.order},
-                        {"short_runs", s.short_runs.size()},
-                        {"invalidated_samples", s.num_invalidated}};
-    notes.push_back("smoothing: zero-phase Butterworth order " + std::to_string(s.filter.order) +
-                    ", cutoff " + rate_text(*o.smooth_hz) + " Hz" +
-                    (s.short_runs.empty()
-                         ? ""
-                         : ", " + std::to_string(s.short_runs.size()) + " short runs"));
+  if (r.smoothing) {
+    notes.push_back("smoothing: zero-phase Butterworth order " + std::to_string(r.smoothing->order) +
+                    ", cutoff " + rate_text(r.smoothing->cutoff_hz) + " Hz" +
+                    (r.smoothing->short_runs == 0 ? "" : ", " + std::to_string(r.smoothing->short_runs) + " short runs"));
   }
-
-  if (o.resample_hz) {
-    progress.update("resampling", 0.75);
-    const double old_rate = rec.sample_rate_hz();
-    ema::ResampleResult r = ema::resample(rec, *o.resample_hz);
-    rec = std::move(r.recording);
-    report["resample"] = {{"from_hz", old_rate},
-                          {"to_hz", *o.resample_hz},
-                          {"anti_alias_cutoff_hz", r.anti_alias_cutoff_hz},
-                          {"num_frames", rec.num_frames()}};
-    notes.push_back("resampled: " + rate_text(old_rate) + " Hz -> " + rate_text(*o.resample_hz) +
-                    " Hz, " + std::to_string(rec.num_frames()) + " frames" +
-                    (r.anti_alias_cutoff_hz > 0
-                         ? " (anti-alias " + fixed(r.anti_alias_cutoff_hz, 1) + " Hz)"
-                         : ""));
+  if (r.resampling) {
+    const auto& rs = *r.resampling;
+    notes.push_back("resampled: " + rate_text(rs.from_hz) + " Hz -> " + rate_text(rs.to_hz) + " Hz, " +
+                    std::to_string(rs.num_frames) + " frames" +
+                    (rs.anti_alias_cutoff_hz > 0 ? " (anti-alias " + fixed(rs.anti_alias_cutoff_hz, 1) + " Hz)" : ""));
   }
 
   progress.update("writing", 0.9);

@@ -6,8 +6,13 @@
 
 #include <CLI/CLI.hpp>
 
+#include "core/error.h"
+
+#include <algorithm>
 #include <exception>
 #include <iostream>
+#include <string>
+#include <vector>
 
 namespace {
 
@@ -23,6 +28,58 @@ constexpr Registration kRegistrations[] = {
     artimate::cli::register_mesh_commands,
     artimate::cli::register_render_commands,
 };
+
+/// Levenshtein distance, for "did you mean".
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) {
+    row[j] = j;
+  }
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+/// The first word that is not an option must name a command: say so when it does not
+/// (CLI11 alone answers "A subcommand is required").
+bool check_command_name(const CLI::App& app, int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string word = argv[i];
+    if (word.empty() || word[0] == '-') {
+      continue;
+    }
+    std::vector<std::string> names;
+    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+      names.push_back(sub->get_name());
+    }
+    if (std::find(names.begin(), names.end(), word) != names.end()) {
+      return true;
+    }
+    std::string list, nearest;
+    std::size_t best = 3; // suggest only close names
+    for (const std::string& n : names) {
+      list += (list.empty() ? "" : ", ") + n;
+      const std::size_t d = edit_distance(word, n);
+      if (d < best) {
+        best = d;
+        nearest = n;
+      }
+    }
+    artimate::cli::print_error("unknown command '" + word + "'" +
+                               (nearest.empty() ? "" : " (did you mean '" + nearest + "'?)") +
+                               "; commands: " + list);
+    std::cerr << "Run 'artimate --help' for usage.\n";
+    return false;
+  }
+  return true;
+}
 
 int run(int argc, char** argv) {
   using namespace artimate::cli;
@@ -45,6 +102,9 @@ int run(int argc, char** argv) {
     if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) {
       return app.exit(e); // --help, --help-all, --version: printed on stdout, exit 0
     }
+    if (!check_command_name(app, argc, argv)) {
+      return kExitUsage;
+    }
     print_error(e.what());
     std::cerr << "Run 'artimate --help' (or '<command> --help') for usage.\n";
     return kExitUsage;
@@ -60,6 +120,17 @@ int run(int argc, char** argv) {
     print_error(e.what());
     std::cerr << "Run 'artimate --help' (or '<command> --help') for usage.\n";
     return kExitUsage;
+  } catch (const artimate::DisplayError& e) {
+    print_error(std::string(e.what()) +
+                (e.need() == artimate::DisplayError::Need::window
+                     ? "; use `artimate render BUNDLE ...` or `artimate view BUNDLE --screenshot PNG "
+                       "--frame N` for images, under `xvfb-run -a` on a machine without a screen"
+                     : "; run under `xvfb-run -a` (e.g. `xvfb-run -a artimate render ...`)"));
+    return kExitFailure;
+  } catch (const artimate::OutputExistsError& e) {
+    // The library does not know the flag that replaces outputs; every command calls it --force.
+    print_error(e.path().string() + ": already exists (use --force to replace it)");
+    return kExitFailure;
   } catch (const std::exception& e) {
     // FormatError, IoError, InputError, ... already say "<file>[:<line>]: <message>".
     print_error(e.what());

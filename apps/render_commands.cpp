@@ -136,19 +136,8 @@ int run_render(const RenderCommand& o, const Context& context) {
   job.contact_columns = o.columns;
   job.write_csv = !o.no_csv;
   job.replace = o.force;
-  // The frame list needs the bundle's frame count: load once through the job, parsing with a
-  // generous bound first so that syntax errors are usage errors before any loading.
-  try {
-    pipeline::parse_frame_list(o.frames, std::numeric_limits<std::int64_t>::max());
-  } catch (const std::exception& e) {
-    throw UsageError(std::string("--") + e.what()); // "--frames: ..."
-  }
-  const pipeline::LoadedBundle probe = pipeline::load_bundle(o.bundle);
-  try {
-    job.frames = pipeline::parse_frame_list(o.frames, probe.num_frames);
-  } catch (const InputError& e) {
-    throw InputError(o.bundle + ": " + e.what());
-  }
+  // Syntax errors are usage errors before anything is loaded; the job checks the range.
+  job.frames = parse_frame_selection(o.frames, "--frames");
   ProgressBar bar(context.globals);
   const pipeline::RenderJobResult r = pipeline::render_bundle(o.bundle, o.out, job, bar.callback());
   bar.finish();

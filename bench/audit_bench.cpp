@@ -223,7 +223,7 @@ BENCHMARK(BM_audit)
 void BM_baseline_surface_volume(benchmark::State& state) {
   const Setup& s = setup();
   rig::Skinner skinner(s.armature, s.surface_weights, s.tongue.vertices);
-  const compare::VolumeMeter meter(s.tongue);
+  const mesh::VolumeMeter meter(s.tongue);
   Eigen::MatrixX3d posed(s.tongue.num_vertices(), 3);
   double sum = 0.0;
   const Clock clock;

@@ -82,7 +82,7 @@ int main(int argc, char** argv) {
     ema::write_segmentation(seg, dir / "session.lab", lab);
 
     pipeline::Config config = pipeline::read_config(dir / "artimate.toml");
-    config.audio.clear();
+    config.media.audio.clear();
     write_file_atomic(dir / "artimate.toml", pipeline::to_toml(config, dir));
     std::cout << dir.string() << "/artimate.toml: " << recording.num_frames() << " frames at "
               << recording.sample_rate_hz() << " Hz (" << recording.duration_s() << " s, simulated), "

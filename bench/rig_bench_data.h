@@ -8,6 +8,7 @@
 
 #include "core/rigid.h"
 #include "data/default_model.h"
+#include "ema/trajectories.h"
 #include "synth/simulate.h"
 #include "ik/solver.h"
 #include "ik/targets.h"
@@ -56,28 +57,26 @@ inline RigData make_rig_data(int tongue_vertices, double duration_s, double rate
   const ema::Recording rec = synth::simulate(synth::corpus_phones(co), layout, so);
 
   // As pipeline/compile.cpp: every armature node with a coil of its name, then the jaw coil.
-  ik::CoilTrajectories t;
-  std::vector<int> channels;
+  std::vector<std::string> channels;
   for (const rig::ArmatureNode& n : graph.nodes) {
-    const int c = rec.find_channel(n.name);
-    if (c >= 0) {
-      t.nodes.push_back(n.name);
-      channels.push_back(c);
+    if (rec.find_channel(n.name) >= 0) {
+      channels.push_back(n.name);
     }
   }
-  t.nodes.push_back("Jaw");
-  channels.push_back(rec.channel_index("Jaw"));
-  t.positions.resize(static_cast<std::size_t>(rec.num_frames()));
-  for (std::int64_t f = 0; f < rec.num_frames(); ++f) {
-    for (int c : channels) {
-      t.positions[static_cast<std::size_t>(f)].push_back(rec.position(f, c));
-    }
-  }
+  channels.push_back("Jaw");
   ik::TargetOptions to;
   to.jaw_node = "Jaw";
-  const ik::CoilTargets ct = ik::targets_from_coils(t, d.seeds, to);
-  d.nodes = t.nodes;
-  d.targets = ct.frames;
+  const ik::CoilTargets ct = ik::targets_from_coils(ema::to_trajectories(rec, channels), d.seeds, to);
+  d.nodes = channels;
+  d.targets.resize(static_cast<std::size_t>(rec.num_frames()));
+  for (std::int64_t f = 0; f < rec.num_frames(); ++f) {
+    for (int k = 0; k < ct.targets.num_points(); ++k) {
+      if (ct.targets.is_valid(f, k)) {
+        d.targets[static_cast<std::size_t>(f)].push_back(
+            {ct.targets.names()[static_cast<std::size_t>(k)], ct.targets.position(f, k), ct.weight});
+      }
+    }
+  }
   d.jaw = ct.jaw;
   return d;
 }

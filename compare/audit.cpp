@@ -2,6 +2,7 @@
 
 #include "compare/volume.h"
 #include "core/error.h"
+#include "core/parallel.h"
 #include "core/text.h"
 #include "mesh/tet_measures.h"
 
@@ -10,15 +11,12 @@
 #include <Eigen/SparseCore>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <exception>
 #include <limits>
-#include <mutex>
 #include <sstream>
-#include <thread>
 
 
 namespace artimate::compare {
@@ -266,7 +264,7 @@ struct VolumeAuditor::Impl {
   Eigen::VectorXd inv_rest_volumes; // the hot loop multiplies
   double rest_volume = 0.0;
   double rest_surface_volume = 0.0;
-  std::unique_ptr<VolumeMeter> meter;
+  std::unique_ptr<mesh::VolumeMeter> meter;
   std::vector<Region> regions;
   Eigen::VectorXi tet_region;
   std::vector<double> region_rest;
@@ -661,7 +659,7 @@ VolumeAuditor::VolumeAuditor(const mesh::TetMesh& rest, const rig::Armature& arm
   m.rest_volumes = mesh::tet_volumes(rest);
   m.inv_rest_volumes = m.rest_volumes.cwiseInverse();
   m.rest_volume = m.rest_volumes.sum();
-  m.meter = std::make_unique<VolumeMeter>(rest.boundary_faces);
+  m.meter = std::make_unique<mesh::VolumeMeter>(rest.boundary_faces);
   m.rest_surface_volume = (*m.meter)(rest.vertices);
   if (!(m.rest_surface_volume > 0.0)) {
     throw InputError(what + ": the boundary faces enclose volume " + number(m.rest_surface_volume) +
@@ -825,34 +823,29 @@ VolumeAudit VolumeAuditor::audit(const rig::Animation& animation, const Progress
     out.modes[k].frames.resize(frames.size());
   }
 
-  unsigned hw = std::thread::hardware_concurrency();
-  std::size_t nthreads = o.num_threads > 0 ? static_cast<std::size_t>(o.num_threads) : std::max(1u, hw);
-  constexpr std::size_t kChunk = 8;
-  nthreads = std::max<std::size_t>(1, std::min(nthreads, (frames.size() + kChunk - 1) / kChunk));
-
-  std::atomic<std::size_t> next{0};
-  std::atomic<std::size_t> done{0};
-  std::atomic<bool> stop{false};
-  std::mutex merge_mutex;
-  std::exception_ptr error;
   JHistogram zero;
   zero.min = o.histogram_min;
   zero.max = o.histogram_max;
   zero.counts.assign(static_cast<std::size_t>(o.histogram_bins), 0);
   std::vector<JHistogram> histograms(nmodes, zero);
 
-  auto worker = [&](bool is_main) {
-    try {
-      std::vector<ModeWorkspace> ws(nmodes);
-      for (std::size_t k = 0; k < nmodes; ++k) {
-        m.init_workspace(o.modes[k], ws[k]);
-      }
-      while (!stop.load()) {
-        const std::size_t begin = next.fetch_add(kChunk);
-        if (begin >= frames.size()) {
-          break;
+  // One workspace per worker and mode (a Skinner carries per-frame state); each frame's
+  // result goes to its own slot, the histograms are folded after the loop in worker order.
+  ParallelOptions po;
+  po.threads = o.num_threads;
+  po.chunk = 8;
+  std::vector<std::vector<ModeWorkspace>> workspaces(parallel_workers(frames.size(), po));
+  report(progress, "audit", 0.0);
+  parallel_for(
+      frames.size(), po,
+      [&](std::size_t w, std::size_t begin, std::size_t end) {
+        std::vector<ModeWorkspace>& ws = workspaces[w];
+        if (ws.empty()) {
+          ws.resize(nmodes);
+          for (std::size_t k = 0; k < nmodes; ++k) {
+            m.init_workspace(o.modes[k], ws[k]);
+          }
         }
-        const std::size_t end = std::min(frames.size(), begin + kChunk);
         for (std::size_t i = begin; i < end; ++i) {
           const std::size_t f = frames[i];
           for (std::size_t k = 0; k < nmodes; ++k) {
@@ -864,34 +857,12 @@ VolumeAudit VolumeAuditor::audit(const rig::Animation& animation, const Progress
             }
           }
         }
-        done.fetch_add(end - begin);
-        if (is_main) {
-          report(progress, "audit", double(done.load()) / double(frames.size()));
-        }
-      }
-      std::lock_guard<std::mutex> lock(merge_mutex);
-      for (std::size_t k = 0; k < nmodes; ++k) {
-        m.fold_histogram(ws[k], histograms[k]);
-      }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(merge_mutex);
-      if (!error) {
-        error = std::current_exception();
-      }
-      stop.store(true);
+      },
+      [&](std::size_t done) { report(progress, "audit", double(done) / double(frames.size())); });
+  for (std::vector<ModeWorkspace>& ws : workspaces) {
+    for (std::size_t k = 0; k < ws.size(); ++k) {
+      m.fold_histogram(ws[k], histograms[k]);
     }
-  };
-  report(progress, "audit", 0.0);
-  std::vector<std::thread> threads;
-  for (std::size_t t = 1; t < nthreads; ++t) {
-    threads.emplace_back(worker, false);
-  }
-  worker(true);
-  for (auto& t : threads) {
-    t.join();
-  }
-  if (error) {
-    std::rethrow_exception(error);
   }
 
   for (std::size_t k = 0; k < nmodes; ++k) {

@@ -3,12 +3,10 @@
 #include "core/error.h"
 #include "core/rigid.h"
 #include "mesh/check.h"
+#include "mesh/laplacian.h"
 #include "mesh/measures.h"
+#include "mesh/triangle_tree.h"
 
-#include <CGAL/AABB_traits.h>
-#include <CGAL/AABB_tree.h>
-#include <CGAL/AABB_triangle_primitive.h>
-#include <CGAL/Simple_cartesian.h>
 
 #include <Eigen/Eigenvalues>
 
@@ -25,14 +23,6 @@ namespace artimate::compare {
 
 namespace {
 
-using Kernel = CGAL::Simple_cartesian<double>;
-using Point = Kernel::Point_3;
-using Triangle = Kernel::Triangle_3;
-using TriangleIt = std::vector<Triangle>::const_iterator;
-using Primitive = CGAL::AABB_triangle_primitive<Kernel, TriangleIt>;
-using Traits = CGAL::AABB_traits<Kernel, Primitive>;
-using Tree = CGAL::AABB_tree<Traits>;
-
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 
 std::string vec_text(const Eigen::Vector3d& v) {
@@ -41,133 +31,11 @@ std::string vec_text(const Eigen::Vector3d& v) {
   return s.str();
 }
 
-// Where on a triangle the closest point lies: which pseudo-normal signs the distance.
-enum class Region { face, edge_ab, edge_bc, edge_ca, vertex_a, vertex_b, vertex_c };
-
-struct Closest {
-  Eigen::Vector3d point;
-  Region region = Region::face;
-};
-
-// Ericson, Real-Time Collision Detection (2005), 5.1.5, with the Voronoi region kept.
-Closest closest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                            const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
-  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0.0 && d2 <= 0.0) {
-    return {a, Region::vertex_a};
-  }
-  const Eigen::Vector3d bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0.0 && d4 <= d3) {
-    return {b, Region::vertex_b};
-  }
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
-    const double v = d1 / (d1 - d3);
-    return {a + v * ab, Region::edge_ab};
-  }
-  const Eigen::Vector3d cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0.0 && d5 <= d6) {
-    return {c, Region::vertex_c};
-  }
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
-    const double w = d2 / (d2 - d6);
-    return {a + w * ac, Region::edge_ca};
-  }
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
-    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-    return {b + w * (c - b), Region::edge_bc};
-  }
-  const double denom = 1.0 / (va + vb + vc);
-  const double v = vb * denom, w = vc * denom;
-  return {a + ab * v + ac * w, Region::face};
-}
-
 std::uint64_t edge_key(int i, int j) {
   const auto lo = static_cast<std::uint32_t>(std::min(i, j));
   const auto hi = static_cast<std::uint32_t>(std::max(i, j));
   return (std::uint64_t(lo) << 32) | hi;
 }
-
-// Signed distance to a closed, outward-oriented triangle surface: an AABB tree finds the
-// nearest face; angle-weighted pseudo-normals of that face, edge or vertex give the sign,
-// which is exact for closed manifold surfaces (Bærentzen & Aanæs 2005), unlike the face
-// normal alone near edges and vertices.
-class SignedDistance {
-public:
-  SignedDistance(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& faces)
-      : vertices_(vertices), faces_(faces) {
-    mesh::SurfaceMesh m;
-    m.vertices = vertices;
-    m.faces = faces;
-    const Eigen::MatrixX3d face_n = mesh::face_normals(m);
-    vertex_normals_ = mesh::vertex_normals(m); // angle-weighted
-    for (Eigen::Index f = 0; f < faces.rows(); ++f) {
-      if (face_n.row(f).squaredNorm() == 0.0) {
-        continue; // degenerate: never the unique nearest feature of a closed surface
-      }
-      const Eigen::Vector3d a = vertices.row(faces(f, 0)), b = vertices.row(faces(f, 1)),
-                            c = vertices.row(faces(f, 2));
-      triangles_.emplace_back(Point(a.x(), a.y(), a.z()), Point(b.x(), b.y(), b.z()),
-                              Point(c.x(), c.y(), c.z()));
-      triangle_face_.push_back(f);
-      for (int k = 0; k < 3; ++k) {
-        edge_normals_[edge_key(faces(f, k), faces(f, (k + 1) % 3))] += face_n.row(f).transpose();
-      }
-    }
-    face_normals_ = face_n;
-    if (triangles_.empty()) {
-      throw InputError("shape: the surface has no face of non-zero area");
-    }
-    tree_ = std::make_unique<Tree>(triangles_.begin(), triangles_.end());
-    tree_->accelerate_distance_queries();
-  }
-
-  /// Signed distance of p, metres; also the closest point when asked.
-  double operator()(const Eigen::Vector3d& p, Eigen::Vector3d* closest = nullptr) const {
-    const auto hit = tree_->closest_point_and_primitive(Point(p.x(), p.y(), p.z()));
-    const Eigen::Index f = triangle_face_[static_cast<std::size_t>(hit.second - triangles_.begin())];
-    const int ia = faces_(f, 0), ib = faces_(f, 1), ic = faces_(f, 2);
-    const Closest c = closest_on_triangle(p, vertices_.row(ia).transpose(),
-                                          vertices_.row(ib).transpose(),
-                                          vertices_.row(ic).transpose());
-    Eigen::Vector3d n = Eigen::Vector3d::Zero();
-    switch (c.region) {
-    case Region::face: n = face_normals_.row(f).transpose(); break;
-    case Region::edge_ab: n = edge_normal(ia, ib); break;
-    case Region::edge_bc: n = edge_normal(ib, ic); break;
-    case Region::edge_ca: n = edge_normal(ic, ia); break;
-    case Region::vertex_a: n = vertex_normals_.row(ia).transpose(); break;
-    case Region::vertex_b: n = vertex_normals_.row(ib).transpose(); break;
-    case Region::vertex_c: n = vertex_normals_.row(ic).transpose(); break;
-    }
-    if (closest != nullptr) {
-      *closest = c.point;
-    }
-    const Eigen::Vector3d d = p - c.point;
-    const double dist = d.norm();
-    return d.dot(n) < 0.0 ? -dist : dist;
-  }
-
-private:
-  Eigen::Vector3d edge_normal(int i, int j) const {
-    const auto it = edge_normals_.find(edge_key(i, j));
-    return it == edge_normals_.end() ? Eigen::Vector3d::Zero() : it->second;
-  }
-
-  const Eigen::MatrixX3d& vertices_;
-  const Eigen::MatrixX3i& faces_;
-  std::vector<Triangle> triangles_;
-  std::vector<Eigen::Index> triangle_face_;
-  Eigen::MatrixX3d face_normals_;
-  Eigen::MatrixX3d vertex_normals_;
-  std::unordered_map<std::uint64_t, Eigen::Vector3d> edge_normals_;
-  std::unique_ptr<Tree> tree_;
-};
 
 void require_mesh(const Eigen::MatrixX3d& vertices, const Eigen::MatrixX3i& faces,
                   const std::string& what) {
@@ -209,7 +77,7 @@ Eigen::VectorXd asymmetry_unchecked(const Eigen::MatrixX3d& vertices, const Eige
   Eigen::MatrixX3d mv;
   Eigen::MatrixX3i mf;
   mirror(vertices, faces, plane, mv, mf);
-  const SignedDistance distance(mv, mf);
+  const mesh::SignedDistance distance(mv, mf);
   Eigen::VectorXd out(vertices.rows());
   for (Eigen::Index i = 0; i < vertices.rows(); ++i) {
     out[i] = 1e3 * distance(vertices.row(i).transpose());
@@ -217,49 +85,21 @@ Eigen::VectorXd asymmetry_unchecked(const Eigen::MatrixX3d& vertices, const Eige
   return out;
 }
 
-double cot(const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
-  const double s = u.cross(v).norm();
-  return s > 0.0 ? u.dot(v) / s : 0.0;
-}
-
 Eigen::VectorXd mean_curvature_unchecked(const Eigen::MatrixX3d& vertices,
                                          const Eigen::MatrixX3i& faces) {
   const Eigen::Index nv = vertices.rows();
-  Eigen::MatrixX3d k = Eigen::MatrixX3d::Zero(nv, 3);
-  Eigen::VectorXd area = Eigen::VectorXd::Zero(nv);
+  // (L X)_i = Σ_j w_ij (x_i − x_j) = A_i · H n_i · 2 / 2: the mean-curvature normal times
+  // the mixed area (mesh/laplacian.h), zero-area faces left out.
+  const mesh::CotangentLaplacian lap = mesh::cotangent_laplacian(vertices, faces);
+  const Eigen::MatrixX3d lx = lap.matrix(nv) * vertices;
+  const Eigen::VectorXd& area = lap.areas;
   std::unordered_map<std::uint64_t, int> edge_count;
   for (Eigen::Index f = 0; f < faces.rows(); ++f) {
-    const int idx[3] = {faces(f, 0), faces(f, 1), faces(f, 2)};
-    const Eigen::Vector3d x[3] = {vertices.row(idx[0]), vertices.row(idx[1]), vertices.row(idx[2])};
-    const double tri_area = 0.5 * (x[1] - x[0]).cross(x[2] - x[0]).norm();
-    if (!(tri_area > 0.0)) {
+    if (!lap.is_used_face[static_cast<std::size_t>(f)]) {
       continue;
     }
-    double cots[3]; // at each corner
-    bool obtuse[3];
     for (int c = 0; c < 3; ++c) {
-      const Eigen::Vector3d u = x[(c + 1) % 3] - x[c], v = x[(c + 2) % 3] - x[c];
-      cots[c] = cot(u, v);
-      obtuse[c] = u.dot(v) < 0.0;
-    }
-    for (int c = 0; c < 3; ++c) {
-      // The edge opposite corner c joins the other two corners, weighted by cot at c.
-      const int i = (c + 1) % 3, j = (c + 2) % 3;
-      const Eigen::Vector3d e = x[i] - x[j];
-      k.row(idx[i]) += cots[c] * e.transpose();
-      k.row(idx[j]) -= cots[c] * e.transpose();
-      ++edge_count[edge_key(idx[i], idx[j])];
-    }
-    const bool any_obtuse = obtuse[0] || obtuse[1] || obtuse[2];
-    for (int c = 0; c < 3; ++c) {
-      if (!any_obtuse) {
-        // Voronoi area: (|x_c x_i|² cot at j + |x_c x_j|² cot at i) / 8.
-        const int i = (c + 1) % 3, j = (c + 2) % 3;
-        area[idx[c]] += ((x[i] - x[c]).squaredNorm() * cots[j] +
-                         (x[j] - x[c]).squaredNorm() * cots[i]) / 8.0;
-      } else {
-        area[idx[c]] += obtuse[c] ? tri_area / 2.0 : tri_area / 4.0;
-      }
+      ++edge_count[edge_key(faces(f, c), faces(f, (c + 1) % 3))];
     }
   }
   std::vector<bool> boundary(static_cast<std::size_t>(nv), false);
@@ -278,7 +118,7 @@ Eigen::VectorXd mean_curvature_unchecked(const Eigen::MatrixX3d& vertices,
     if (boundary[static_cast<std::size_t>(i)] || !(area[i] > 0.0)) {
       continue;
     }
-    const Eigen::Vector3d kn = k.row(i).transpose() / (2.0 * area[i]); // = 2 H n
+    const Eigen::Vector3d kn = lx.row(i).transpose() / area[i]; // = 2 H n
     const double value = 0.5 * kn.norm();
     h[i] = (kn.dot(normals.row(i).transpose()) < 0.0 ? -value : value) * 1e-3; // 1/m → 1/mm
   }
@@ -442,7 +282,7 @@ PlaneFit fit_midsagittal_plane(const mesh::SurfaceMesh& surface, const PlaneFitO
   }
   const Eigen::MatrixX3d& v = surface.vertices;
   const Eigen::Index nv = v.rows();
-  const SignedDistance distance(v, surface.faces);
+  const mesh::SignedDistance distance(v, surface.faces);
   MidsagittalPlane plane;
   plane.normal = normal;
   plane.point = v.colwise().mean().transpose();
@@ -461,9 +301,9 @@ PlaneFit fit_midsagittal_plane(const mesh::SurfaceMesh& surface, const PlaneFitO
     Eigen::MatrixX3d moved = mirrored, closest(nv, 3);
     for (int it = 0; it < options.max_iterations; ++it) {
       for (Eigen::Index i = 0; i < nv; ++i) {
-        Eigen::Vector3d q;
+        mesh::SurfacePoint q;
         distance(moved.row(i).transpose(), &q);
-        closest.row(i) = q.transpose();
+        closest.row(i) = q.point.transpose();
       }
       t = fit_rigid(mirrored, closest).transform;
       double change = 0.0;

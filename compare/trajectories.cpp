@@ -122,37 +122,24 @@ private:
   std::vector<double> values_;
 };
 
-void require_shape(const std::vector<std::vector<Eigen::Vector3d>>& frames, const char* name,
-                   std::size_t columns) {
-  for (std::size_t f = 0; f < frames.size(); ++f) {
-    if (frames[f].size() != columns) {
-      throw InputError("compare_trajectories: " + std::string(name) + " frame " +
-                       std::to_string(f) + " has " + std::to_string(frames[f].size()) +
-                       " coils; expected " + std::to_string(columns) + " (one per coil name)");
-    }
-  }
-}
-
-void require_trajectory_inputs(const std::vector<std::string>& coils,
-                               const std::vector<std::vector<Eigen::Vector3d>>& reference,
-                               const std::vector<std::vector<Eigen::Vector3d>>& model,
-                               const FrameTiming& timing, const TrajectoryOptions& options) {
+void require_trajectory_inputs(const PointTrajectories& reference, const PointTrajectories& model,
+                               const TrajectoryOptions& options) {
   const char* where = "compare_trajectories";
-  require_unique(coils, "coil", where);
-  if (reference.size() != model.size()) {
-    throw InputError(std::string(where) + ": reference has " + std::to_string(reference.size()) +
-                     " frames but model has " + std::to_string(model.size()) +
+  if (reference.names() != model.names()) {
+    throw InputError(std::string(where) + ": the reference's points " + list_names(reference.names()) +
+                     " differ from the model's " + list_names(model.names()) +
+                     "; expected the same points in the same order");
+  }
+  if (reference.num_frames() != model.num_frames()) {
+    throw InputError(std::string(where) + ": reference has " + std::to_string(reference.num_frames()) +
+                     " frames but model has " + std::to_string(model.num_frames()) +
                      "; expected the same frame count");
   }
-  require_shape(reference, "reference", coils.size());
-  require_shape(model, "model", coils.size());
-  if (!std::isfinite(timing.frame_rate_hz) || timing.frame_rate_hz <= 0.0) {
-    throw InputError(std::string(where) + ": frame rate " + number(timing.frame_rate_hz) +
-                     " Hz; expected a finite rate > 0");
-  }
-  if (!std::isfinite(timing.start_time_s)) {
-    throw InputError(std::string(where) + ": start time " + number(timing.start_time_s) +
-                     " s; expected a finite time");
+  if (reference.rate_hz() != model.rate_hz() || reference.start_time_s() != model.start_time_s()) {
+    throw InputError(std::string(where) + ": reference at " + number(reference.rate_hz()) +
+                     " Hz from " + number(reference.start_time_s()) + " s, model at " +
+                     number(model.rate_hz()) + " Hz from " + number(model.start_time_s()) +
+                     " s; expected the same frame times");
   }
   if (!std::isfinite(options.boundary_tolerance_s) || options.boundary_tolerance_s < 0.0) {
     throw InputError(std::string(where) + ": boundary_tolerance_s " +
@@ -160,12 +147,10 @@ void require_trajectory_inputs(const std::vector<std::string>& coils,
   }
 }
 
-TrajectoryComparison compare_impl(const std::vector<std::string>& coils,
-                                  const std::vector<std::vector<Eigen::Vector3d>>& reference,
-                                  const std::vector<std::vector<Eigen::Vector3d>>& model,
-                                  const FrameTiming& timing, const ema::Tier* tier,
-                                  const TrajectoryOptions& options) {
-  require_trajectory_inputs(coils, reference, model, timing, options);
+TrajectoryComparison compare_impl(const PointTrajectories& reference, const PointTrajectories& model,
+                                  const ema::Tier* tier, const TrajectoryOptions& options) {
+  require_trajectory_inputs(reference, model, options);
+  const std::vector<std::string>& coils = reference.names();
   if (tier) {
     if (!tier->is_interval) {
       throw InputError("compare_trajectories: tier " + in_quotes(tier->name) +
@@ -174,18 +159,19 @@ TrajectoryComparison compare_impl(const std::vector<std::string>& coils,
     ema::validate(*tier);
   }
 
-  const std::size_t num_frames = reference.size();
+  const auto num_frames = static_cast<std::size_t>(reference.num_frames());
   const std::size_t num_coils = coils.size();
   DistanceTable table(num_frames, num_coils);
   for (std::size_t f = 0; f < num_frames; ++f) {
     for (std::size_t c = 0; c < num_coils; ++c) {
-      const Eigen::Vector3d& a = reference[f][c];
-      const Eigen::Vector3d& b = model[f][c];
+      const Eigen::Vector3d a = reference.position(static_cast<std::int64_t>(f), static_cast<int>(c));
+      const Eigen::Vector3d b = model.position(static_cast<std::int64_t>(f), static_cast<int>(c));
       if (a.allFinite() && b.allFinite()) {
         table.at(f, c) = (b - a).norm();
       }
     }
   }
+  const FrameTiming timing{reference.rate_hz(), reference.start_time_s()};
 
   TrajectoryComparison result;
   result.coils = coils;
@@ -258,20 +244,16 @@ const ErrorStats& TrajectoryComparison::coil(std::string_view name) const {
   return per_coil[*i];
 }
 
-TrajectoryComparison compare_trajectories(const std::vector<std::string>& coils,
-                                          const std::vector<std::vector<Eigen::Vector3d>>& reference,
-                                          const std::vector<std::vector<Eigen::Vector3d>>& model,
-                                          const FrameTiming& timing,
+TrajectoryComparison compare_trajectories(const PointTrajectories& reference,
+                                          const PointTrajectories& model,
                                           const TrajectoryOptions& options) {
-  return compare_impl(coils, reference, model, timing, nullptr, options);
+  return compare_impl(reference, model, nullptr, options);
 }
 
-TrajectoryComparison compare_trajectories(const std::vector<std::string>& coils,
-                                          const std::vector<std::vector<Eigen::Vector3d>>& reference,
-                                          const std::vector<std::vector<Eigen::Vector3d>>& model,
-                                          const FrameTiming& timing, const ema::Tier& tier,
+TrajectoryComparison compare_trajectories(const PointTrajectories& reference,
+                                          const PointTrajectories& model, const ema::Tier& tier,
                                           const TrajectoryOptions& options) {
-  return compare_impl(coils, reference, model, timing, &tier, options);
+  return compare_impl(reference, model, &tier, options);
 }
 
 // ---- IK residuals ----------------------------------------------------------------------

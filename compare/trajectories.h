@@ -4,11 +4,12 @@
 /// the skinning) follow the IK targets and the measured coils, per coil, over the whole
 /// recording and per segment; and the statistics of the IK solver's per-target residuals.
 ///
-/// Inputs are plain arrays in metres ([frame][coil] of Eigen::Vector3d, [frame][target] of
-/// residuals); results are in millimetres (field names end in `_mm`). A pair where either
+/// Inputs are PointTrajectories (core/trajectories.h) in metres and [frame][target] arrays of
+/// residuals; results are in millimetres (field names end in `_mm`). A pair where either
 /// side is not finite (a dropped coil, a missing target) is skipped and counted, never
 /// repaired. Statistics over no sample are NaN (written as null in JSON).
 
+#include "core/trajectories.h"
 #include "ema/segmentation.h"
 #include "ik/solver.h"
 
@@ -79,7 +80,7 @@ struct TrajectoryOptions {
   double boundary_tolerance_s = 1e-9;
 };
 
-/// \brief Per-coil distances |model − reference| between two sets of trajectories.
+/// \brief Per-point distances |model − reference| between two sets of trajectories.
 ///
 /// Used twice by the pipeline: virtual coils against the IK targets, and virtual coils
 /// against the measured coils. With a tier, every item gets a row (labels and order as in
@@ -87,24 +88,18 @@ struct TrajectoryOptions {
 /// with start_s ≤ t_f < end_s (half-open, up to boundary_tolerance_s: a frame on a shared
 /// boundary belongs to the later segment, a frame at the end of the last interval to none —
 /// unlike ema::Tier::index_at(), which closes the last interval).
-/// \param coils coil names, unique; defines the column order
-/// \param reference reference[f][c]: e.g. the measured coil or IK target, metres, model frame
-/// \param model model[f][c]: the virtual coil, metres, model frame; same shape as reference
-/// \param timing frame rate and time of frame 0
+/// \param reference e.g. the measured coils or IK targets, metres, model frame; its point
+///        names name the result's coils
+/// \param model the virtual coils: the same points in the same order, the same frames
 /// \param tier optional interval tier (seconds, recording clock) for the per-segment rows
-/// \throws InputError, before any work, when the coil names repeat, reference and model
-///         differ in frame count, a frame's size differs from coils.size(), the rate is not
-///         finite and > 0, the start time is not finite, the tolerance is negative or not
-///         finite, the tier is a point tier or fails ema::validate().
-TrajectoryComparison compare_trajectories(const std::vector<std::string>& coils,
-                                          const std::vector<std::vector<Eigen::Vector3d>>& reference,
-                                          const std::vector<std::vector<Eigen::Vector3d>>& model,
-                                          const FrameTiming& timing,
+/// \throws InputError, before any work, when the two differ in points, frame count, rate or
+///         start time, the tolerance is negative or not finite, the tier is a point tier or
+///         fails ema::validate().
+TrajectoryComparison compare_trajectories(const PointTrajectories& reference,
+                                          const PointTrajectories& model,
                                           const TrajectoryOptions& options = {});
-TrajectoryComparison compare_trajectories(const std::vector<std::string>& coils,
-                                          const std::vector<std::vector<Eigen::Vector3d>>& reference,
-                                          const std::vector<std::vector<Eigen::Vector3d>>& model,
-                                          const FrameTiming& timing, const ema::Tier& tier,
+TrajectoryComparison compare_trajectories(const PointTrajectories& reference,
+                                          const PointTrajectories& model, const ema::Tier& tier,
                                           const TrajectoryOptions& options = {});
 
 // ---- IK residuals ----------------------------------------------------------------------

@@ -56,6 +56,31 @@ public:
                             int errnum);
 };
 
+/// \brief An output that exists and may not be replaced. The library does not know how
+/// its caller lets a user replace outputs; the CLI adds that (its `--force`).
+class OutputExistsError : public IoError {
+public:
+  explicit OutputExistsError(const std::filesystem::path& path)
+      : IoError(path.string() + ": already exists"), path_(path) {}
+  const std::filesystem::path& path() const { return path_; }
+
+private:
+  std::filesystem::path path_;
+};
+
+/// \brief No X display to render on. The CLI says how to get one (`xvfb-run -a`) and, for
+/// the interactive viewer, which commands write images instead.
+class DisplayError : public IoError {
+public:
+  enum class Need { offscreen, window };
+  explicit DisplayError(const std::string& message, Need need = Need::offscreen)
+      : IoError(message), need_(need) {}
+  Need need() const { return need_; }
+
+private:
+  Need need_;
+};
+
 /// \brief A numerical solver failed (factorisation, non-convergence where it is not a result).
 class SolverError : public std::runtime_error {
 public:

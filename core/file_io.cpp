@@ -136,7 +136,7 @@ void write_directory_atomic(const std::filesystem::path& path,
   const fs::path parent = target.parent_path();
   std::error_code ec;
   if (fs::exists(target, ec) && !replace) {
-    throw IoError(path.string() + ": already exists (use --force to replace it)");
+    throw OutputExistsError(path);
   }
   if (fs::exists(target, ec) && !fs::is_directory(target, ec)) {
     throw IoError(path.string() + ": exists and is not a folder");

@@ -14,6 +14,8 @@ artimate_add_library(ema
     head_correct.cpp
     repair.cpp
     filter.cpp
+    preprocess.cpp
+    trajectories.cpp
     segmentation.cpp
     segmentation_lab.cpp
     segmentation_textgrid.cpp

@@ -1,3 +1,3 @@
 artimate_add_library(ik
-  SOURCES solver.cpp targets.cpp
-  DEPS artimate::rig)
+  SOURCES solver.cpp targets.cpp animation.cpp
+  DEPS artimate::rig artimate::ema)

@@ -1,6 +1,8 @@
 #include "ik/targets.h"
 
 #include "core/error.h"
+#include "ema/filter.h"
+#include "ema/recording.h"
 
 #include <Eigen/Geometry>
 
@@ -33,13 +35,13 @@ Eigen::Vector3d nan3() {
   return Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
 }
 
-// Mean of the first `count` finite samples of column c at or after `first`; NaN if none.
-Eigen::Vector3d reference_of(const std::vector<std::vector<Eigen::Vector3d>>& rows, int c,
-                             int first, int count) {
+// Mean of the first `count` finite samples of point c at or after `first` (positions, or
+// axes when `axes`); NaN if none.
+Eigen::Vector3d reference_of(const PointTrajectories& t, int c, int first, int count, bool axes) {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   int found = 0;
-  for (std::size_t f = static_cast<std::size_t>(first); f < rows.size() && found < count; ++f) {
-    const Eigen::Vector3d& p = rows[f][static_cast<std::size_t>(c)];
+  for (std::int64_t f = first; f < t.num_frames() && found < count; ++f) {
+    const Eigen::Vector3d p = axes ? Eigen::Vector3d(t.axis(f, c)) : Eigen::Vector3d(t.position(f, c));
     if (p.allFinite()) {
       sum += p;
       ++found;
@@ -48,41 +50,63 @@ Eigen::Vector3d reference_of(const std::vector<std::vector<Eigen::Vector3d>>& ro
   return found > 0 ? Eigen::Vector3d(sum / found) : nan3();
 }
 
+// Zero-phase low-pass of the targets and the jaw's translation over the frames. It goes
+// through ema::smooth on a recording with one channel per target (and one for the jaw), so
+// a missing target splits the signal into runs exactly as a missing coil sample does.
+TargetSmoothing smooth_targets(CoilTargets& out, double cutoff_hz) {
+  PointTrajectories& t = out.targets;
+  const std::int64_t nf = t.num_frames();
+  std::vector<std::string> names;
+  for (const std::string& n : t.names()) {
+    names.push_back("node:" + n);
+  }
+  const int jaw_channel = out.has_jaw ? static_cast<int>(names.size()) : -1;
+  if (out.has_jaw) {
+    names.push_back("jaw translation");
+  }
+  ema::Recording r(names, nf, t.rate_hz());
+  for (std::int64_t f = 0; f < nf; ++f) {
+    for (int k = 0; k < t.num_points(); ++k) {
+      if (t.is_valid(f, k)) {
+        r.position(f, k) = t.position(f, k);
+        r.set_valid(f, k, true);
+      }
+    }
+    if (jaw_channel >= 0) {
+      r.position(f, jaw_channel) = out.jaw[static_cast<std::size_t>(f)].translation;
+      r.set_valid(f, jaw_channel, true);
+    }
+  }
+  const ema::SmoothResult smoothed = ema::smooth(std::move(r), cutoff_hz);
+  for (std::int64_t f = 0; f < nf; ++f) {
+    for (int k = 0; k < t.num_points(); ++k) {
+      if (t.is_valid(f, k) && smoothed.recording.is_valid(f, k)) {
+        t.position(f, k) = smoothed.recording.position(f, k);
+      }
+    }
+    if (jaw_channel >= 0) {
+      out.jaw[static_cast<std::size_t>(f)].translation = smoothed.recording.position(f, jaw_channel);
+    }
+  }
+  return {cutoff_hz, smoothed.filter.order, smoothed.num_runs,
+          static_cast<std::int64_t>(smoothed.short_runs.size())};
+}
+
 } // namespace
 
-CoilTargets targets_from_coils(const CoilTrajectories& coils,
+CoilTargets targets_from_coils(const PointTrajectories& coils,
                                const std::vector<mesh::Landmark>& seeds,
                                const TargetOptions& options) {
   // --- Validate.
-  const std::size_t num_coils = coils.nodes.size();
-  const std::size_t num_frames = coils.positions.size();
+  const auto num_coils = static_cast<std::size_t>(coils.num_points());
+  const auto num_frames = static_cast<std::size_t>(coils.num_frames());
   if (num_coils == 0) {
-    throw InputError(kWho + "no coils (CoilTrajectories::nodes is empty)");
+    throw InputError(kWho + "no coils");
   }
   if (num_frames == 0) {
-    throw InputError(kWho + "no frames (CoilTrajectories::positions is empty)");
+    throw InputError(kWho + "no frames");
   }
-  for (std::size_t f = 0; f < num_frames; ++f) {
-    if (coils.positions[f].size() != num_coils) {
-      throw InputError(kWho + "frame " + std::to_string(f) + " has " +
-                       std::to_string(coils.positions[f].size()) + " positions, expected one "
-                       "per coil (" + std::to_string(num_coils) + ")");
-    }
-  }
-  const bool has_orientation = !coils.orientations.empty();
-  if (has_orientation) {
-    if (coils.orientations.size() != num_frames) {
-      throw InputError(kWho + "orientations have " + std::to_string(coils.orientations.size()) +
-                       " frames, positions " + std::to_string(num_frames));
-    }
-    for (std::size_t f = 0; f < num_frames; ++f) {
-      if (coils.orientations[f].size() != num_coils) {
-        throw InputError(kWho + "orientation frame " + std::to_string(f) + " has " +
-                         std::to_string(coils.orientations[f].size()) +
-                         " entries, expected one per coil (" + std::to_string(num_coils) + ")");
-      }
-    }
-  }
+  const bool has_orientation = coils.has_axes();
   if (options.reference_frame < 0 ||
       static_cast<std::size_t>(options.reference_frame) >= num_frames) {
     throw InputError(kWho + "option reference_frame = " +
@@ -97,17 +121,26 @@ CoilTargets targets_from_coils(const CoilTrajectories& coils,
     throw InputError(kWho + "option weight = " + num(options.weight) +
                      " (expected finite, > 0)");
   }
+  if (!(options.smooth_hz >= 0.0) || !std::isfinite(options.smooth_hz) ||
+      (options.smooth_hz > 0.0 && !(options.smooth_hz < coils.rate_hz() / 2))) {
+    throw InputError(kWho + "option smooth_hz = " + num(options.smooth_hz) +
+                     " Hz (expected 0 for off, or a cutoff below half the frame rate, " +
+                     num(coils.rate_hz() / 2) + " Hz)");
+  }
+  if (options.jaw_node && coils.find(*options.jaw_node) < 0) {
+    throw InputError(kWho + "the jaw node \"" + *options.jaw_node + "\" has no coil (coils: " + [&] {
+      std::string l;
+      for (const auto& n : coils.names()) {
+        l += (l.empty() ? "" : ", ") + n;
+      }
+      return l;
+    }() + ")");
+  }
   std::vector<Eigen::Vector3d> seed(num_coils);
   int jaw = -1;
   for (std::size_t c = 0; c < num_coils; ++c) {
-    const std::string& node = coils.nodes[c];
+    const std::string& node = coils.names()[c];
     const std::string where = kWho + "coil " + std::to_string(c) + " (node \"" + node + "\"): ";
-    for (std::size_t d = 0; d < c; ++d) {
-      if (coils.nodes[d] == node) {
-        throw InputError(where + "coil " + std::to_string(d) +
-                         " already tracks this node; at most one coil per node");
-      }
-    }
     const mesh::Landmark* found = nullptr;
     for (const mesh::Landmark& s : seeds) {
       if (s.name == node) {
@@ -129,7 +162,7 @@ CoilTargets targets_from_coils(const CoilTrajectories& coils,
       throw InputError(where + "its seed " + vec(found->position) + " is not finite");
     }
     seed[c] = found->position;
-    if (node == options.jaw_node) {
+    if (options.jaw_node && node == *options.jaw_node) {
       jaw = static_cast<int>(c);
     }
   }
@@ -149,8 +182,8 @@ CoilTargets targets_from_coils(const CoilTrajectories& coils,
   CoilTargets out;
   out.reference.resize(num_coils);
   for (std::size_t c = 0; c < num_coils; ++c) {
-    out.reference[c] = reference_of(coils.positions, static_cast<int>(c),
-                                    options.reference_frame, options.reference_frames);
+    out.reference[c] = reference_of(coils, static_cast<int>(c), options.reference_frame,
+                                    options.reference_frames, false);
   }
   if (options.fit_layout) {
     std::vector<std::size_t> used;
@@ -191,14 +224,14 @@ CoilTargets targets_from_coils(const CoilTrajectories& coils,
   // Jaw orientation reference, projected onto the plane normal to the hinge.
   Eigen::Vector3d jaw_ref_axis = nan3();
   if (jaw >= 0 && options.jaw_model == JawModel::hinge) {
-    const Eigen::Vector3d o = reference_of(coils.orientations, jaw, options.reference_frame,
-                                           options.reference_frames);
+    const Eigen::Vector3d o =
+        reference_of(coils, jaw, options.reference_frame, options.reference_frames, true);
     if (o.allFinite() && o.norm() > 0.0) {
       const Eigen::Vector3d u = r_ref * o.normalized();
       jaw_ref_axis = u - u.dot(hinge) * hinge;
     }
     if (!(jaw_ref_axis.norm() >= kMinProjection)) {
-      throw InputError(kWho + "jaw_model hinge: the jaw coil (node \"" + options.jaw_node +
+      throw InputError(kWho + "jaw_model hinge: the jaw coil (node \"" + *options.jaw_node +
                        "\") has no valid reference orientation, or its axis is nearly parallel "
                        "to the hinge axis " + vec(hinge) + "; the hinge angle is unobservable");
     }
@@ -206,36 +239,47 @@ CoilTargets targets_from_coils(const CoilTrajectories& coils,
 
   // --- Per frame.
   out.has_jaw = jaw >= 0;
-  out.frames.resize(num_frames);
+  out.weight = options.weight;
+  std::vector<int> target_coils;
+  std::vector<std::string> target_names;
+  for (std::size_t c = 0; c < num_coils; ++c) {
+    if (static_cast<int>(c) != jaw) {
+      target_coils.push_back(static_cast<int>(c));
+      target_names.push_back(coils.names()[c]);
+    }
+  }
+  out.targets = PointTrajectories(target_names, coils.num_frames(), coils.rate_hz(),
+                                  coils.start_time_s());
   out.jaw.assign(num_frames, RigidTransform::identity());
   out.missing_per_coil.assign(num_coils, 0);
   RigidTransform held = RigidTransform::identity();
   for (std::size_t f = 0; f < num_frames; ++f) {
-    std::vector<Target>& frame = out.frames[f];
-    frame.reserve(num_coils);
+    const auto fi = static_cast<std::int64_t>(f);
     for (std::size_t c = 0; c < num_coils; ++c) {
-      const Eigen::Vector3d& p = coils.positions[f][c];
+      const Eigen::Vector3d p = coils.position(fi, static_cast<int>(c));
       if (!p.allFinite() || !out.reference[c].allFinite()) {
         ++out.missing_per_coil[c];
-        continue;
       }
-      const Eigen::Vector3d displacement = r_ref * (p - out.reference[c]);
-      if (static_cast<int>(c) == jaw) {
-        continue;
+    }
+    for (std::size_t k = 0; k < target_coils.size(); ++k) {
+      const int c = target_coils[k];
+      const Eigen::Vector3d p = coils.position(fi, c);
+      if (p.allFinite() && out.reference[static_cast<std::size_t>(c)].allFinite()) {
+        const Eigen::Vector3d displacement = r_ref * (p - out.reference[static_cast<std::size_t>(c)]);
+        out.targets.position(fi, static_cast<int>(k)) = seed[static_cast<std::size_t>(c)] + displacement;
       }
-      frame.push_back({coils.nodes[c], seed[c] + displacement, options.weight});
     }
     if (jaw < 0) {
       continue;
     }
-    const Eigen::Vector3d& p = coils.positions[f][static_cast<std::size_t>(jaw)];
+    const Eigen::Vector3d p = coils.position(fi, jaw);
     bool ok = p.allFinite() && out.reference[jaw].allFinite();
     RigidTransform t;
     if (ok) {
       const Eigen::Vector3d d = r_ref * (p - out.reference[jaw]);
       t.translation = d;
       if (options.jaw_model == JawModel::hinge) {
-        const Eigen::Vector3d& o = coils.orientations[f][static_cast<std::size_t>(jaw)];
+        const Eigen::Vector3d o = coils.axis(fi, jaw);
         ok = o.allFinite() && o.norm() > 0.0;
         if (ok) {
           const Eigen::Vector3d u = r_ref * o.normalized();
@@ -260,6 +304,9 @@ CoilTargets targets_from_coils(const CoilTrajectories& coils,
   }
   for (std::int64_t m : out.missing_per_coil) {
     out.missing_samples += m;
+  }
+  if (options.smooth_hz > 0.0) {
+    out.smoothing = smooth_targets(out, options.smooth_hz);
   }
   return out;
 }

@@ -16,6 +16,7 @@ artimate_add_library(mesh
     edges.cpp
     triangle_tree.cpp
     laplacian.cpp
+    volume_meter.cpp
     measures.cpp
     check.cpp
     weld.cpp
@@ -27,7 +28,7 @@ artimate_add_library(mesh
     io_stl.cpp
     io_vtk.cpp
     io_vtk_legacy.cpp
-    vtk_detail.cpp
+    vtk_polydata.cpp
     tetrahedralize.cpp
     tet_measures.cpp
     mri_volume.cpp

@@ -1,5 +1,6 @@
 #include "mesh/check.h"
 
+#include "core/disjoint_sets.h"
 #include "core/error.h"
 #include "mesh/edges.h"
 #include "mesh/measures.h"
@@ -82,7 +83,7 @@ std::vector<int> link_component_counts(const SurfaceMesh& mesh) {
 
   std::vector<int> counts(nv, 0);
   std::vector<int> nodes;
-  std::vector<int> parent;
+  DisjointSets sets;
   for (std::size_t v = 0; v < nv; ++v) {
     const auto begin = link.begin() + offsets[v];
     const auto end = link.begin() + offsets[v + 1];
@@ -96,24 +97,13 @@ std::vector<int> link_component_counts(const SurfaceMesh& mesh) {
     }
     std::sort(nodes.begin(), nodes.end());
     nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
-    parent.resize(nodes.size());
-    std::iota(parent.begin(), parent.end(), 0);
-    auto find = [&parent](int x) {
-      while (parent[x] != x) {
-        parent[x] = parent[parent[x]];
-        x = parent[x];
-      }
-      return x;
-    };
+    sets.reset(static_cast<int>(nodes.size()));
     auto slot = [&nodes](int vertex) {
       return static_cast<int>(std::lower_bound(nodes.begin(), nodes.end(), vertex) - nodes.begin());
     };
     int pieces = static_cast<int>(nodes.size());
     for (auto it = begin; it != end; ++it) {
-      const int a = find(slot(it->first));
-      const int b = find(slot(it->second));
-      if (a != b) {
-        parent[b] = a;
+      if (sets.unite(slot(it->first), slot(it->second))) {
         --pieces;
       }
     }

@@ -18,7 +18,7 @@ namespace artimate::mesh {
 
 /// \brief How a triangle's area is shared among its corners.
 enum class VertexArea {
-  mixed,       ///< Meyer et al. 2003: Voronoi where the triangle is not obtuse, else 1/2, 1/4, 1/4
+  mixed_voronoi, ///< Meyer et al. 2003: Voronoi where the triangle is not obtuse, else 1/2, 1/4, 1/4
   barycentric, ///< a third to each corner
 };
 
@@ -27,7 +27,7 @@ struct LaplacianOptions {
   /// its longest edge squared (0: only faces of exactly zero area, or with a repeated
   /// vertex, are left out). Scale-invariant.
   double degenerate_ratio = 0.0;
-  VertexArea vertex_area = VertexArea::mixed;
+  VertexArea vertex_area = VertexArea::mixed_voronoi;
 };
 
 /// \brief The Laplacian as triplets (each face adds 12; duplicates are summed when a

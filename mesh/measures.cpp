@@ -1,5 +1,6 @@
 #include "mesh/measures.h"
 
+#include "core/disjoint_sets.h"
 #include "core/error.h"
 #include "mesh/check.h"
 #include "mesh/edges.h"
@@ -31,13 +32,6 @@ Eigen::Vector3d doubled_area_vector(const SurfaceMesh& mesh, Eigen::Index f) {
   return (corner(mesh, f, 1) - a).cross(corner(mesh, f, 2) - a);
 }
 
-int find_root(std::vector<int>& parent, int x) {
-  while (parent[x] != x) {
-    parent[x] = parent[parent[x]]; // path halving keeps the trees shallow
-    x = parent[x];
-  }
-  return x;
-}
 
 } // namespace
 
@@ -177,15 +171,10 @@ EdgeLengthStats edge_length_stats(const SurfaceMesh& mesh) {
 MeshComponents connected_components(const SurfaceMesh& mesh) {
   require_well_formed(mesh);
   const auto nv = static_cast<int>(mesh.num_vertices());
-  std::vector<int> parent(static_cast<std::size_t>(nv));
-  std::iota(parent.begin(), parent.end(), 0);
+  DisjointSets sets(nv);
   for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
-    const int r0 = find_root(parent, mesh.faces(f, 0));
     for (int k = 1; k < 3; ++k) {
-      const int rk = find_root(parent, mesh.faces(f, k));
-      if (rk != r0) {
-        parent[rk] = r0;
-      }
+      sets.unite(mesh.faces(f, 0), mesh.faces(f, k));
     }
   }
   MeshComponents out;
@@ -193,7 +182,7 @@ MeshComponents connected_components(const SurfaceMesh& mesh) {
   out.vertex_label = Eigen::VectorXi::Constant(nv, -1);
   std::vector<int> label_of_root(static_cast<std::size_t>(nv), -1);
   for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
-    const int root = find_root(parent, mesh.faces(f, 0));
+    const int root = sets.find(mesh.faces(f, 0));
     if (label_of_root[root] < 0) {
       label_of_root[root] = out.count++;
     }

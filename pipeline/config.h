@@ -1,12 +1,21 @@
 #pragma once
 /// \file
 /// \brief The compile configuration (TOML): model parts, seeds, armature, EMA recording and
-/// coil roles, preprocessing, and outputs. Every key is documented in docs/configuration.md.
+/// coil roles, preprocessing, targets and jaw, the IK solver, bone-heat weights, media and
+/// outputs. Each section embeds the Options of the library stage it configures, so every
+/// library option has a key; every key is documented in docs/configuration.md.
 ///
 /// Relative paths in a configuration file are resolved against the file's folder, so a
 /// configuration and its data can be moved together.
 
 #include "core/units.h"
+#include "ema/formats.h"
+#include "ema/preprocess.h"
+#include "ik/solver.h"
+#include "ik/targets.h"
+#include "rig/skinning.h"
+#include "rig/volume_correction.h"
+#include "rig/weights.h"
 
 #include <cstdint>
 #include <filesystem>
@@ -25,6 +34,9 @@ enum class PartBinding {
   fixed,   ///< static in the head-corrected frame (maxilla, upper teeth)
 };
 std::string to_string(PartBinding binding);
+/// \brief "skinned" (or "tongue"), "jaw", "fixed" (or "static", "head") → the binding.
+/// \throws InputError naming the value and the choices
+PartBinding parse_part_binding(std::string_view name);
 
 struct PartConfig {
   std::string name;             ///< "tongue", "mandible", ...
@@ -32,53 +44,71 @@ struct PartConfig {
   PartBinding binding = PartBinding::fixed;
 };
 
-struct Config {
-  std::filesystem::path source; ///< the file it was read from (empty for built-in)
-  std::string name = "default"; ///< bundle name: output goes to <out_dir>/<name>/
-
-  // [model]
+/// \brief [model] and [[model.parts]].
+struct ModelConfig {
   std::vector<PartConfig> parts;
-  std::optional<LengthUnit> model_unit; ///< unit of the mesh and seed files; unset = infer
-  std::filesystem::path seeds;          ///< CSV: name,x,y,z[,role] in model_unit (default m)
+  std::optional<LengthUnit> unit;       ///< unit of the mesh and seed files; unset = infer
+  std::filesystem::path seeds;          ///< CSV: name,x,y,z[,role] in `unit` (default m)
   std::filesystem::path armature;       ///< GraphViz .dot
+  rig::BoneHeatOptions bone_heat;       ///< [weights]: the tongue's automatic weights
+};
 
-  // [ema]
-  std::filesystem::path ema_file;
-  std::string ema_format = "auto";      ///< "auto" or a format name (ag500, ag501, est, ndi, csv)
+/// \brief [ema] and [ema.node_coils]: the recording, which coil each armature node tracks,
+/// and its preprocessing.
+struct EmaConfig {
+  std::filesystem::path file;
+  std::optional<ema::Format> format;    ///< nullopt: detected from the content
   std::filesystem::path channel_names;  ///< optional names file or sensor-map CSV
-  std::vector<std::string> reference_coils; ///< ≥ 3 for head correction; empty = none
-  std::string jaw_coil;                 ///< coil that moves with the lower incisors; "" = none
-  std::map<std::string, std::string> node_coils; ///< armature node → coil; unlisted = same name
-  int reference_frame = 0;              ///< frame whose coil layout is the rest layout
-  bool fit_layout = false;              ///< fit the rest coil layout to the seeds rigidly first
-  bool repair = true;                   ///< interpolate short gaps
-  double max_gap_s = 0.05;              ///< longest gap to interpolate, seconds
-  double max_rms = 0.0;                 ///< samples with RMS above this are bad; 0 = no check
-  double smooth_hz = 0.0;               ///< zero-phase low-pass cutoff, Hz; 0 = off
+  /// Armature node (seed) → coil channel; a node not listed tracks the coil of its own name.
+  /// The jaw's seed is mapped the same way.
+  std::map<std::string, std::string> node_coils;
+  /// The coil on the lower incisors, whose motion moves the jaw; nullopt: none. Its seed is
+  /// the seed mapped to it in node_coils, else the seed of the coil's name.
+  std::optional<std::string> jaw_coil;
+  /// Bad samples, gap repair, head correction (reference coils, against the reference frame),
+  /// smoothing. Resampling comes from OutputConfig::frame_rate_hz.
+  ema::PreprocessOptions preprocess = default_preprocess();
+  static ema::PreprocessOptions default_preprocess();
+};
 
-  // [ik]
-  /// Zero-phase Butterworth low-pass of the IK targets at the output rate (after head
-  /// correction, resampling and the layout fit), Hz; 0 = off. See docs/configuration.md.
-  double target_smooth_hz = 0.0;
+/// \brief [ik] and [jaw]: the targets (reference frame, layout fit, target smoothing, jaw
+/// model) and the solver.
+struct IkConfig {
+  ik::TargetOptions targets; ///< jaw_node is filled from EmaConfig::jaw_coil at compile time
+  ik::SolveOptions solve;    ///< preserve_volume is [output].volume_preserving
+};
 
-  // [media]
+/// \brief [media].
+struct MediaConfig {
   std::filesystem::path audio;          ///< optional .wav copied into the bundle
   std::filesystem::path segmentation;   ///< optional .lab / .TextGrid
+};
 
-  // [output]
-  std::filesystem::path out_dir;        ///< bundles go to <out_dir>/<name>/; empty = ./out
+/// \brief [output].
+struct OutputConfig {
+  std::filesystem::path dir;            ///< bundles go to <dir>/<name>/; empty = ./out
   double frame_rate_hz = 0.0;           ///< output frame rate; 0 = the recording's rate
-  /// "lbs" or "dqs": the method of the analysis outputs (virtual coils, tongue volume, VTK);
-  /// model.dae and model.glb always carry LBS, the method both formats define.
-  std::string skinning = "lbs";
-  bool volume_preserving = true;        ///< bones keep their volume when they stretch
+  /// The method of the analysis outputs (virtual coils, tongue volume, VTK); model.dae and
+  /// model.glb always carry LBS, the method both formats define.
+  rig::SkinningMethod skinning = rig::SkinningMethod::lbs;
   /// Correct the skinned tongue's volume per frame (rig/volume_correction.h, anchored at the
   /// virtual coils): the analysis outputs use the corrected surface and model.glb carries
-  /// the correction as a morph target; model.dae stays uncorrected.
+  /// the correction as two morph targets; model.dae stays uncorrected.
   bool volume_correction = false;
+  rig::VolumeCorrectionOptions correction; ///< its mask radii and tolerance
   bool vtk = false;                     ///< also write vtk/ (.vtp per frame, .pvd)
   int vtk_every = 1;                    ///< VTK: every n-th output frame (0, n, 2n, ...), n ≥ 1
   std::vector<std::int64_t> vtk_frames; ///< VTK: these output frames only (overrides vtk_every)
+};
+
+struct Config {
+  std::filesystem::path source; ///< the file it was read from (empty for built-in)
+  std::string name = "default"; ///< bundle name: output goes to <output.dir>/<name>/
+  ModelConfig model;
+  EmaConfig ema;
+  IkConfig ik;
+  MediaConfig media;
+  OutputConfig output;
 };
 
 /// \brief Parses TOML text. Relative paths are resolved against `file`'s folder.

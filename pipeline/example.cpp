@@ -34,21 +34,21 @@ Config example_config(const fs::path& dir) {
   c.name = "default";
   c.source = dir / "artimate.toml";
   for (const char* part : {"tongue", "mandible", "lower_teeth", "maxilla", "upper_teeth"}) {
-    c.parts.push_back({part, dir / (std::string(part) + ".obj"), binding_of(part)});
+    c.model.parts.push_back({part, dir / (std::string(part) + ".obj"), binding_of(part)});
   }
-  c.model_unit = LengthUnit::metre;
-  c.seeds = dir / "seeds.csv";
-  c.armature = dir / "armature.dot";
-  c.ema_file = dir / "session.pos";
-  c.ema_format = "ag501";
-  c.reference_coils = {"RefNasion", "RefLeftMastoid", "RefRightMastoid"};
-  c.jaw_coil = "Jaw";
-  c.reference_frame = 0;
-  c.repair = true;
-  c.max_gap_s = 0.2; // the simulated dropouts last up to 150 ms
-  c.smooth_hz = 20.0;
-  c.audio = dir / "session.wav";
-  c.segmentation = dir / "session.lab";
+  c.model.unit = LengthUnit::metre;
+  c.model.seeds = dir / "seeds.csv";
+  c.model.armature = dir / "armature.dot";
+  c.ema.file = dir / "session.pos";
+  c.ema.format = ema::Format::ag501_pos;
+  c.ema.preprocess.reference_coils = {"RefNasion", "RefLeftMastoid", "RefRightMastoid"};
+  c.ema.jaw_coil = "Jaw";
+  c.ik.targets.reference_frame = 0;
+  c.ema.preprocess.repair->interpolate = true;
+  c.ema.preprocess.repair->max_gap_s = 0.2; // the simulated dropouts last up to 150 ms
+  c.ema.preprocess.smooth_hz = 20.0;
+  c.media.audio = dir / "session.wav";
+  c.media.segmentation = dir / "session.lab";
   return c;
 }
 

@@ -37,21 +37,20 @@ std::string frame_file(std::int64_t frame, viz::View view) {
 
 bool is_diverging(const std::string& measure) { return measure != compare::kDisplacementArray; }
 
-// Markers of a recording at time t (nearest sample), valid and finite samples only.
-std::vector<viz::SceneMarker> markers_at(const ema::Recording& rec, double t) {
+// Markers of trajectories at time t (nearest frame), present samples only.
+std::vector<viz::SceneMarker> markers_at(const PointTrajectories& t, double time) {
   std::vector<viz::SceneMarker> out;
-  if (rec.num_frames() < 1) {
+  if (t.num_frames() < 1) {
     return out;
   }
-  const double k = std::round((t - rec.time_origin_s()) * rec.sample_rate_hz());
-  if (!(k >= 0.0) || k > double(rec.num_frames() - 1)) {
+  const double k = std::round((time - t.start_time_s()) * t.rate_hz());
+  if (!(k >= 0.0) || k > double(t.num_frames() - 1)) {
     return out;
   }
   const auto f = static_cast<std::int64_t>(k);
-  for (int c = 0; c < rec.num_channels(); ++c) {
-    const Eigen::Vector3d& p = rec.position(f, c);
-    if (rec.is_valid(f, c) && p.allFinite()) {
-      out.push_back({p, rec.channel_names()[static_cast<std::size_t>(c)]});
+  for (int c = 0; c < t.num_points(); ++c) {
+    if (t.is_valid(f, c)) {
+      out.push_back({t.position(f, c), t.names()[static_cast<std::size_t>(c)]});
     }
   }
   return out;
@@ -59,107 +58,27 @@ std::vector<viz::SceneMarker> markers_at(const ema::Recording& rec, double t) {
 
 } // namespace
 
-std::vector<std::int64_t> parse_frame_list(std::string_view text, std::int64_t num_frames) {
-  std::vector<std::int64_t> out;
-  std::set<std::int64_t> seen;
-  auto add = [&](std::int64_t f, std::string_view item) {
-    if (f < 0 || f >= num_frames) {
-      throw InputError("frames: frame " + std::to_string(f) + " (in '" + std::string(item) +
-                       "') out of range " + frame_range_text(num_frames));
-    }
-    if (seen.insert(f).second) {
-      out.push_back(f);
-    }
-  };
-  const std::string_view all = trim(text);
-  if (all.empty()) {
-    throw InputError("frames: empty frame list (expected e.g. 0,10,20-30 or all)");
-  }
-  if (all == "all") {
-    for (std::int64_t f = 0; f < num_frames; ++f) {
-      add(f, all);
-    }
-    return out;
-  }
-  for (std::string_view raw : split(all, ',')) {
-    const std::string_view item = trim(raw);
-    const std::string bad = "frames: '" + std::string(item) +
-                            "' is not a frame, a range a-b or a range with a step a-b:s";
-    if (item.empty()) {
-      throw InputError("frames: empty item in '" + std::string(all) + "'");
-    }
-    std::string_view range = item;
-    std::int64_t step = 1;
-    if (const auto colon = item.find(':'); colon != std::string_view::npos) {
-      const auto s = parse_int(item.substr(colon + 1));
-      if (!s) {
-        throw InputError(bad);
-      }
-      if (*s < 1) {
-        throw InputError("frames: step " + std::to_string(*s) + " in '" + std::string(item) +
-                         "' must be ≥ 1");
-      }
-      step = *s;
-      range = item.substr(0, colon);
-    }
-    const auto dash = range.find('-', 1); // a leading '-' is a sign (and then out of range)
-    if (dash == std::string_view::npos) {
-      const auto f = parse_int(range);
-      if (!f || step != 1) {
-        throw InputError(bad);
-      }
-      add(*f, item);
-      continue;
-    }
-    const auto a = parse_int(range.substr(0, dash));
-    const auto b = parse_int(range.substr(dash + 1));
-    if (!a || !b) {
-      throw InputError(bad);
-    }
-    if (*b < *a) {
-      throw InputError("frames: range '" + std::string(item) + "' runs backwards");
-    }
-    add(*a, item);
-    add(*b, item); // both ends must exist, even when the step skips the last
-    seen.erase(*b);
-    out.pop_back();
-    for (std::int64_t f = *a + step; f <= *b; f += step) {
-      add(f, item);
-    }
-  }
-  return out;
-}
-
-BundleScenes::BundleScenes(LoadedBundle bundle, const SceneOptions& options)
-    : bundle_(std::move(bundle)), options_(options) {
+BundleScenes::BundleScenes(Bundle bundle, const SceneOptions& options)
+    : bundle_(std::make_unique<Bundle>(std::move(bundle))), options_(options) {
   if (!options_.measure.empty()) {
     compare::shape_measure_unit(options_.measure); // throws for an unknown name
   }
   if (options_.range && !(*options_.range > 0.0 && std::isfinite(*options_.range))) {
     throw InputError("render: colour range " + fixed(*options_.range, 6) + " must be > 0");
   }
-  const rig::SkinnedModel& model = bundle_.model;
+  const rig::SkinnedModel& model = bundle_->model;
   if (model.animation.frames.empty() || !(model.animation.frame_rate_hz > 0.0)) {
-    throw InputError(bundle_.dir.string() + ": the bundle's animation has no frames");
+    throw InputError(bundle_->where() + ": the bundle's animation has no frames");
   }
-  for (std::size_t i = 0; i < model.parts.size(); ++i) {
-    if (model.parts[i].name == "tongue" && tongue_ < 0) {
-      tongue_ = static_cast<int>(i);
-    }
-    if (i < model.weights.size() && model.weights[i]) {
-      skinners_.push_back(std::make_unique<rig::Skinner>(model.armature, *model.weights[i],
-                                                         model.parts[i].vertices));
-    } else {
-      skinners_.push_back(nullptr);
-    }
-  }
+  tongue_ = bundle_->tongue_part;
+  // Posed as a player shows the exports: LBS with the morph targets.
+  poser_ = std::make_unique<rig::Poser>(model);
   if (!options_.measure.empty() && tongue_ < 0) {
-    throw InputError(bundle_.dir.string() + "/model.glb: no part named 'tongue' to colour by " +
-                     options_.measure);
+    throw InputError(bundle_->where() + ": the bundle has no tongue to colour by " + options_.measure);
   }
   if (tongue_ >= 0) {
-    shape_ref_ = std::make_unique<compare::ShapeReference>(
-        model.parts[static_cast<std::size_t>(tongue_)], options_.shape);
+    shape_ref_ = std::make_unique<compare::ShapeReference>(bundle_->tongue(),
+                                                           bundle_->tongue_frame.shape_options());
   }
   for (const std::string& name : options_.hidden_parts) {
     if (std::none_of(model.parts.begin(), model.parts.end(),
@@ -168,33 +87,28 @@ BundleScenes::BundleScenes(LoadedBundle bundle, const SceneOptions& options)
       for (const auto& p : model.parts) {
         names += (names.empty() ? "" : ", ") + p.name;
       }
-      throw InputError(bundle_.dir.string() + "/model.glb: no part named '" + name +
-                       "' to hide (parts: " + names + ")");
+      throw InputError(bundle_->where() + ": no part named '" + name + "' to hide (parts: " + names + ")");
     }
   }
   if (!options_.tier.empty()) {
-    if (!bundle_.segmentation) {
-      throw InputError(bundle_.dir.string() + ": tier '" + options_.tier +
+    if (!bundle_->segmentation) {
+      throw InputError(bundle_->where() + ": tier '" + options_.tier +
                        "' asked for, but the bundle has no segmentation.lab");
     }
-    bundle_.segmentation->tier(options_.tier); // throws listing the tiers
+    bundle_->segmentation->tier(options_.tier); // throws listing the tiers
   }
 }
 
-std::int64_t BundleScenes::num_frames() const {
-  return static_cast<std::int64_t>(bundle_.model.animation.frames.size());
-}
+std::int64_t BundleScenes::num_frames() const { return bundle_->num_frames(); }
 
-double BundleScenes::frame_rate_hz() const { return bundle_.model.animation.frame_rate_hz; }
+double BundleScenes::frame_rate_hz() const { return bundle_->frame_rate_hz(); }
 
-double BundleScenes::time_s(std::int64_t frame) const {
-  return bundle_.model.animation.start_time_s + double(frame) / frame_rate_hz();
-}
+double BundleScenes::time_s(std::int64_t frame) const { return bundle_->time_s(frame); }
 
 void BundleScenes::require_frame(std::int64_t frame) const {
   if (frame < 0 || frame >= num_frames()) {
-    throw InputError(bundle_.dir.string() + ": frame " + std::to_string(frame) +
-                     " out of range " + frame_range_text(num_frames()));
+    throw InputError(bundle_->where() + ": frame " + std::to_string(frame) + " out of range " +
+                     frame_range_text(num_frames()));
   }
 }
 
@@ -216,7 +130,7 @@ const ema::Tier* caption_tier(const std::optional<ema::Segmentation>& seg, const
 } // namespace
 
 std::string BundleScenes::segment_label(std::int64_t frame) const {
-  const ema::Tier* tier = caption_tier(bundle_.segmentation, options_.tier);
+  const ema::Tier* tier = caption_tier(bundle_->segmentation, options_.tier);
   if (tier == nullptr) {
     return {};
   }
@@ -226,7 +140,7 @@ std::string BundleScenes::segment_label(std::int64_t frame) const {
 
 std::vector<viz::PlotSegment> BundleScenes::segments() const {
   std::vector<viz::PlotSegment> out;
-  if (const ema::Tier* tier = caption_tier(bundle_.segmentation, options_.tier)) {
+  if (const ema::Tier* tier = caption_tier(bundle_->segmentation, options_.tier)) {
     for (const ema::Segment& s : tier->items) {
       if (s.end_s > s.start_s) {
         out.push_back({s.start_s, s.end_s, s.label});
@@ -238,33 +152,19 @@ std::vector<viz::PlotSegment> BundleScenes::segments() const {
 
 std::vector<Eigen::MatrixX3d> BundleScenes::posed(std::int64_t frame) {
   require_frame(frame);
-  const rig::Pose& pose = bundle_.model.animation.frames[static_cast<std::size_t>(frame)];
-  std::vector<Eigen::MatrixX3d> out;
-  for (std::size_t i = 0; i < bundle_.model.parts.size(); ++i) {
-    if (skinners_[i]) {
-      Eigen::MatrixX3d v;
-      skinners_[i]->skin(pose, v);
-      out.push_back(std::move(v));
-    } else {
-      out.push_back(bundle_.model.parts[i].vertices);
-    }
-  }
-  return out;
+  return poser_->pose_all(static_cast<std::size_t>(frame));
 }
 
 compare::ShapeFrame BundleScenes::shape(std::int64_t frame) {
   require_frame(frame);
   if (!shape_ref_) {
-    throw InputError(bundle_.dir.string() + "/model.glb: no part named 'tongue' to measure");
+    throw InputError(bundle_->where() + ": the bundle has no tongue to measure");
   }
   if (frame == cached_frame_) {
     return cached_shape_;
   }
-  const auto t = static_cast<std::size_t>(tongue_);
-  Eigen::MatrixX3d v = bundle_.model.parts[t].vertices;
-  if (skinners_[t]) {
-    skinners_[t]->skin(bundle_.model.animation.frames[static_cast<std::size_t>(frame)], v);
-  }
+  Eigen::MatrixX3d v;
+  poser_->pose(static_cast<std::size_t>(tongue_), static_cast<std::size_t>(frame), v);
   compare::ShapeFrame s = compare::shape_measures(*shape_ref_, v);
   s.summary.time_s = time_s(frame);
   cached_shape_ = s;
@@ -299,8 +199,8 @@ viz::Scene BundleScenes::scene(std::int64_t frame, const std::string& measure, d
   require_frame(frame);
   std::vector<Eigen::MatrixX3d> v = posed(frame);
   viz::Scene scene;
-  for (std::size_t i = 0; i < bundle_.model.parts.size(); ++i) {
-    viz::ScenePart part = viz::scene_part(bundle_.model.parts[i]);
+  for (std::size_t i = 0; i < bundle_->model.parts.size(); ++i) {
+    viz::ScenePart part = viz::scene_part(bundle_->model.parts[i]);
     part.vertices = std::move(v[i]);
     part.is_visible = std::find(options_.hidden_parts.begin(), options_.hidden_parts.end(),
                                 part.name) == options_.hidden_parts.end();
@@ -309,8 +209,7 @@ viz::Scene BundleScenes::scene(std::int64_t frame, const std::string& measure, d
   if (!measure.empty()) {
     const std::string unit = compare::shape_measure_unit(measure);
     if (tongue_ < 0) {
-      throw InputError(bundle_.dir.string() + "/model.glb: no part named 'tongue' to colour by " +
-                       measure);
+      throw InputError(bundle_->where() + ": the bundle has no tongue to colour by " + measure);
     }
     const compare::ShapeFrame s = shape(frame);
     scene.parts[static_cast<std::size_t>(tongue_)].scalars = compare::shape_array(s, measure);
@@ -326,11 +225,11 @@ viz::Scene BundleScenes::scene(std::int64_t frame, const std::string& measure, d
     scene.colour_map = map;
   }
   const double t = time_s(frame);
-  if (show_coils && bundle_.coils) {
-    scene.coils = markers_at(*bundle_.coils, t);
+  if (show_coils) {
+    scene.coils = markers_at(bundle_->coils, t);
   }
-  if (show_targets && bundle_.targets) {
-    scene.targets = markers_at(*bundle_.targets, t);
+  if (show_targets) {
+    scene.targets = markers_at(bundle_->targets, t);
   }
   scene.caption = "t = " + fixed(t, 3) + " s  frame " + std::to_string(frame);
   if (const std::string label = segment_label(frame); !label.empty()) {
@@ -341,9 +240,6 @@ viz::Scene BundleScenes::scene(std::int64_t frame, const std::string& measure, d
 
 RenderJobResult render_bundle(const fs::path& bundle_dir, const fs::path& out_dir,
                               const RenderJobOptions& options, const ProgressCallback& progress) {
-  if (options.frames.empty()) {
-    throw InputError("render: no frames given");
-  }
   if (options.views.empty()) {
     throw InputError("render: no views given");
   }
@@ -353,24 +249,19 @@ RenderJobResult render_bundle(const fs::path& bundle_dir, const fs::path& out_di
   }
   viz::require_valid_options(options.render);
   report(progress, "loading", 0.0);
-  LoadBundleOptions load;
-  BundleScenes scenes(load_bundle(bundle_dir, load), options.scene);
-  for (std::int64_t f : options.frames) {
-    if (f < 0 || f >= scenes.num_frames()) {
-      throw InputError(bundle_dir.string() + ": frame " + std::to_string(f) + " out of range " +
-                       frame_range_text(scenes.num_frames()));
+  BundleScenes scenes(load_bundle(bundle_dir), options.scene);
+  const std::vector<std::int64_t> frames = [&] {
+    try {
+      return options.frames.resolve(scenes.num_frames());
+    } catch (const InputError& e) {
+      throw InputError(bundle_dir.string() + ": " + e.what());
     }
-  }
-  const bool csv = options.write_csv && scenes.bundle().model.parts.end() !=
-                                            std::find_if(scenes.bundle().model.parts.begin(),
-                                                         scenes.bundle().model.parts.end(),
-                                                         [](const mesh::SurfaceMesh& p) {
-                                                           return p.name == "tongue";
-                                                         });
+  }();
+  const bool csv = options.write_csv && scenes.bundle().tongue_part >= 0;
   // Every target is known before anything is drawn, so an existing file stops the job before
   // it writes anything.
   std::vector<fs::path> targets;
-  for (std::int64_t f : options.frames) {
+  for (std::int64_t f : frames) {
     for (viz::View v : options.views) {
       targets.push_back(out_dir / frame_file(f, v));
     }
@@ -387,7 +278,7 @@ RenderJobResult render_bundle(const fs::path& bundle_dir, const fs::path& out_di
     for (const fs::path& p : targets) {
       std::error_code ec;
       if (fs::exists(p, ec)) {
-        throw IoError(p.string() + ": exists (use --force to replace it)");
+        throw OutputExistsError(p);
       }
     }
   }
@@ -402,14 +293,13 @@ RenderJobResult render_bundle(const fs::path& bundle_dir, const fs::path& out_di
   const std::string& measure = options.scene.measure;
   if (!measure.empty()) {
     report(progress, "measuring", 0.05);
-    result.range = options.scene.range ? *options.scene.range
-                                       : scenes.auto_range(measure, options.frames);
+    result.range = options.scene.range ? *options.scene.range : scenes.auto_range(measure, frames);
   }
   std::map<viz::View, std::vector<viz::Image>> sheets;
   std::vector<compare::ShapeSummary> rows;
-  const double total = double(options.frames.size() * options.views.size());
+  const double total = double(frames.size() * options.views.size());
   std::size_t done = 0;
-  for (std::int64_t f : options.frames) {
+  for (std::int64_t f : frames) {
     const viz::Scene scene = scenes.scene(f, measure, result.range, options.scene.show_coils,
                                           options.scene.show_targets);
     for (viz::View v : options.views) {
@@ -444,7 +334,7 @@ RenderJobResult render_bundle(const fs::path& bundle_dir, const fs::path& out_di
     result.files.push_back(path);
   }
   std::ostringstream s;
-  s << "rendered " << options.frames.size() << " frame" << (options.frames.size() == 1 ? "" : "s")
+  s << "rendered " << frames.size() << " frame" << (frames.size() == 1 ? "" : "s")
     << " x " << options.views.size() << " view" << (options.views.size() == 1 ? "" : "s")
     << " of " << scenes.bundle().name << " into " << out_dir.string() << "\n";
   if (!measure.empty()) {
@@ -465,7 +355,7 @@ viz::ViewerReport view_bundle(const fs::path& bundle_dir, const ViewJobOptions& 
   if (options.screenshot_frame && !options.replace) {
     std::error_code ec;
     if (fs::exists(options.screenshot, ec)) {
-      throw IoError(options.screenshot.string() + ": exists (use --force to replace it)");
+      throw OutputExistsError(options.screenshot);
     }
   }
   auto scenes = std::make_shared<BundleScenes>(load_bundle(bundle_dir), options.scene);
@@ -476,10 +366,7 @@ viz::ViewerReport view_bundle(const fs::path& bundle_dir, const ViewJobOptions& 
   content.segments = scenes->segments();
   content.has_coils = scenes->has_coils();
   content.has_targets = scenes->has_targets();
-  const bool has_tongue =
-      std::any_of(scenes->bundle().model.parts.begin(), scenes->bundle().model.parts.end(),
-                  [](const mesh::SurfaceMesh& p) { return p.name == "tongue"; });
-  if (has_tongue) {
+  if (scenes->bundle().tongue_part >= 0) {
     content.measures = compare::shape_measure_names();
   }
   // Colour ranges from up to 16 frames spread over the animation (all frames would delay the
@@ -526,8 +413,8 @@ viz::ViewerReport view_bundle(const fs::path& bundle_dir, const ViewJobOptions& 
     report.frames_shown = 1;
     return report;
   }
-  if (vo.play_audio && scenes->bundle().audio) {
-    const synth::Audio audio = synth::read_wav(*scenes->bundle().audio);
+  if (vo.play_audio && !scenes->bundle().audio.empty()) {
+    const synth::Audio audio = synth::read_wav(scenes->bundle().audio);
     content.audio_samples = audio.samples;
     content.audio_rate_hz = audio.sample_rate_hz;
     content.audio_channels = audio.num_channels;

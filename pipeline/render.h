@@ -4,14 +4,17 @@
 /// measured with compare/shape.h and drawn with viz/render.h — PNG renders of chosen frames,
 /// a contact sheet, a per-frame shape CSV, and the scenes the interactive viewer shows.
 ///
-/// Everything comes from the bundle's model.glb (parts, weights, armature, animation),
-/// segmentation.lab (the label in the caption) and validation/coils.pos, targets.pos (the
-/// spheres); the vtk/ folder is not needed. Frame f is at time start_time_s + f / rate on the
+/// Everything comes from the bundle (pipeline/bundle.h): its model posed with rig::Poser as a
+/// player shows it (LBS and the morph targets), its tongue and TongueFrame (the same
+/// midsagittal plane and long axis as compile's vtk/), the segmentation (the caption's label)
+/// and the coils and targets (the spheres). Frame f is at time start_time_s + f / rate on the
 /// recording's clock (the clock of segmentation.lab and validation/*.pos).
 
 #include "compare/shape.h"
 #include "core/progress.h"
-#include "pipeline/bundle_read.h"
+#include "pipeline/bundle.h"
+#include "pipeline/frames.h"
+#include "rig/poser.h"
 #include "rig/skinning.h"
 #include "viz/render.h"
 #include "viz/viewer.h"
@@ -26,12 +29,6 @@
 
 namespace artimate::pipeline {
 
-/// \brief Frame indices from a list such as "0,10,20-30,40-100:20" or "all": single frames,
-/// inclusive ranges a-b, ranges with a step a-b:s; in the order given, duplicates dropped.
-/// \throws InputError naming the item for a malformed item, a reversed range, a step < 1, or a
-///   frame outside [0, num_frames) (naming the bundle's frame count)
-std::vector<std::int64_t> parse_frame_list(std::string_view text, std::int64_t num_frames);
-
 /// \brief What the scenes of a bundle show.
 struct SceneOptions {
   std::string measure;       ///< colour the tongue by this compare/shape.h measure; empty = none
@@ -42,7 +39,6 @@ struct SceneOptions {
   std::optional<double> range;
   std::string tier;          ///< segmentation tier for the caption's label; empty = the first
   std::vector<std::string> hidden_parts; ///< parts not drawn (e.g. "mandible"); must exist
-  compare::ShapeOptions shape; ///< midsagittal plane (fitted to the rest tongue by default)
 };
 
 /// \brief A loaded bundle, ready to pose, measure and draw any frame (skinners and the shape
@@ -50,10 +46,10 @@ struct SceneOptions {
 class BundleScenes {
 public:
   /// \throws InputError if options.measure is unknown, or a measure is asked for and the
-  ///   bundle has no part named "tongue"; and as rig::Skinner and compare::ShapeReference
-  BundleScenes(LoadedBundle bundle, const SceneOptions& options);
+  ///   bundle has no tongue; and as rig::Poser and compare::ShapeReference
+  BundleScenes(Bundle bundle, const SceneOptions& options);
 
-  const LoadedBundle& bundle() const { return bundle_; }
+  const Bundle& bundle() const { return *bundle_; }
   const SceneOptions& options() const { return options_; }
   std::int64_t num_frames() const;
   double frame_rate_hz() const;
@@ -64,8 +60,8 @@ public:
   /// The segments of the caption tier (for the viewer's segment loop); empty without one.
   std::vector<viz::PlotSegment> segments() const;
   /// Whether coils / targets are available (validation/*.pos were read).
-  bool has_coils() const { return bundle_.coils.has_value(); }
-  bool has_targets() const { return bundle_.targets.has_value(); }
+  bool has_coils() const { return bundle_->coils.num_points() > 0; }
+  bool has_targets() const { return bundle_->targets.num_points() > 0; }
 
   /// \brief Every part posed at `frame` (#V×3 each, metres, model frame; static parts at rest).
   /// \throws InputError for a frame out of range (naming the frame count)
@@ -84,24 +80,24 @@ public:
 
 private:
   void require_frame(std::int64_t frame) const;
-  LoadedBundle bundle_;
+  std::unique_ptr<Bundle> bundle_; // on the heap: the poser refers to its model
   SceneOptions options_;
   int tongue_ = -1; // index of the tongue part, −1 if none
-  std::vector<std::unique_ptr<rig::Skinner>> skinners_; // per part; null for static parts
+  std::unique_ptr<rig::Poser> poser_;
   std::unique_ptr<compare::ShapeReference> shape_ref_;
   std::int64_t cached_frame_ = -1; // shape() of the last frame asked (scene, then CSV row)
   compare::ShapeFrame cached_shape_;
 };
 
 struct RenderJobOptions {
-  std::vector<std::int64_t> frames; ///< frames to render (parse_frame_list()); at least one
+  FrameSelection frames;            ///< frames to render
   std::vector<viz::View> views{viz::View::oblique}; ///< one PNG per frame and view
   viz::RenderOptions render;        ///< size and camera (its `view` is overridden per view)
   SceneOptions scene;               ///< measure, coils, targets, range, tier, plane
   bool contact_sheet = false;       ///< also tile all frames of each view into one PNG
   int contact_columns = 0;          ///< 0: ⌈√n⌉
   bool write_csv = true;            ///< shape.csv with one summary row per rendered frame
-  bool replace = false;             ///< overwrite existing output files (CLI --force)
+  bool replace = false;             ///< overwrite existing output files
 };
 
 struct RenderJobResult {

@@ -284,4 +284,17 @@ Armature build_armature(const ArmatureGraph& graph, const std::vector<mesh::Land
   return arm;
 }
 
+Eigen::Vector3d long_axis(const Armature& armature) {
+  Eigen::Vector3d best = Eigen::Vector3d::UnitX();
+  double best_d = 0.0;
+  for (const Bone& b : armature.bones) {
+    const Eigen::Vector3d d = b.tail - armature.root_position;
+    if (d.norm() > best_d) {
+      best_d = d.norm();
+      best = d / d.norm();
+    }
+  }
+  return best;
+}
+
 } // namespace artimate::rig

@@ -80,4 +80,9 @@ struct BuildArmatureOptions {
 Armature build_armature(const ArmatureGraph& graph, const std::vector<mesh::Landmark>& seeds,
                         const BuildArmatureOptions& options = {});
 
+/// \brief The armature's long axis (for a tongue: root → tip): the unit direction from the
+/// root to the bone tail farthest from it; +x for an armature without bones. A model whose
+/// front is −x (ArtiSynth's) gets −x.
+Eigen::Vector3d long_axis(const Armature& armature);
+
 } // namespace artimate::rig

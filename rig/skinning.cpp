@@ -9,7 +9,7 @@
 
 namespace artimate::rig {
 
-std::string_view to_string(SkinningMethod method) {
+std::string to_string(SkinningMethod method) {
   switch (method) {
   case SkinningMethod::lbs:
     return "lbs";
@@ -17,6 +17,17 @@ std::string_view to_string(SkinningMethod method) {
     return "dqs";
   }
   return "unknown";
+}
+
+SkinningMethod parse_skinning_method(std::string_view name) {
+  if (name == "lbs") {
+    return SkinningMethod::lbs;
+  }
+  if (name == "dqs") {
+    return SkinningMethod::dqs;
+  }
+  throw InputError("skinning method '" + std::string(name) +
+                   "' is not one of lbs (linear blend), dqs (dual quaternion)");
 }
 
 namespace {
@@ -254,6 +265,15 @@ Skinner::Skinner(const Armature& armature, const SkinWeights& weights,
   }
   require_finite_rows(rest_normals, "normal");
   pack_rows(rest_normals, rest_normals_);
+}
+
+void Skinner::set_rest_vertices(const Eigen::MatrixX3d& rest_vertices) {
+  if (rest_vertices.rows() != num_vertices()) {
+    throw InputError("skinning: " + std::to_string(rest_vertices.rows()) +
+                     " rest vertices for a Skinner of " + std::to_string(num_vertices()));
+  }
+  require_finite_rows(rest_vertices, "vertex");
+  pack_rows(rest_vertices, rest_);
 }
 
 void Skinner::prepare(const Pose& pose) {

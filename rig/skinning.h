@@ -33,6 +33,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -44,7 +45,9 @@ enum class SkinningMethod {
 };
 
 /// "lbs", "dqs".
-std::string_view to_string(SkinningMethod method);
+std::string to_string(SkinningMethod method);
+/// \brief "lbs" or "dqs" → the method. \throws InputError naming the value and the choices
+SkinningMethod parse_skinning_method(std::string_view name);
 
 struct SkinningOptions {
   SkinningMethod method = SkinningMethod::lbs; ///< how the influences' transforms are blended
@@ -83,6 +86,10 @@ public:
   /// \brief Posed vertices and unit normals (zero where the rest normal is zero).
   /// \throws InputError as require_valid_pose(), or if the Skinner was built without normals
   void skin(const Pose& pose, Eigen::MatrixX3d& vertices, Eigen::MatrixX3d& normals);
+
+  /// \brief Replaces the rest positions (#V×3, metres), e.g. by rest + Σ w · morph target.
+  /// \throws InputError if the row count differs or a vertex is not finite; unchanged then
+  void set_rest_vertices(const Eigen::MatrixX3d& rest_vertices);
 
   Eigen::Index num_vertices() const { return static_cast<Eigen::Index>(influences_.size()); }
   bool has_normals() const { return !rest_normals_.empty(); }

@@ -21,49 +21,6 @@ std::string num(double x) {
   return buf;
 }
 
-// Closest point of triangle (a, b, c) to p as barycentric weights (Ericson, "Real-Time
-// Collision Detection", 5.1.5): the Voronoi regions of the vertices and edges are tested
-// first so degenerate triangles still give a point on them.
-std::array<double, 3> closest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                                          const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
-  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) {
-    return {1, 0, 0};
-  }
-  const Eigen::Vector3d bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) {
-    return {0, 1, 0};
-  }
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
-    const double v = d1 / (d1 - d3);
-    return {1 - v, v, 0};
-  }
-  const Eigen::Vector3d cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) {
-    return {0, 0, 1};
-  }
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
-    const double w = d2 / (d2 - d6);
-    return {1 - w, 0, w};
-  }
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
-    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-    return {0, 1 - w, w};
-  }
-  const double denom = va + vb + vc;
-  if (!(std::abs(denom) > 0)) {
-    return {1, 0, 0};
-  }
-  const double v = vb / denom, w = vc / denom;
-  return {1 - v - w, v, w};
-}
-
 // C¹ ramp from 0 at t ≤ 0 to 1 at t ≥ 1: the mask's value and slope are continuous, so the
 // offset surface has no crease at the mask's edges.
 double smoothstep(double t) {
@@ -212,32 +169,6 @@ Root solve_cubic(const std::array<double, 4>& c, double v0, double max_offset, d
 
 } // namespace
 
-SurfaceAnchor closest_surface_anchor(const mesh::SurfaceMesh& surface, const Eigen::Vector3d& point) {
-  mesh::require_well_formed(surface);
-  if (surface.num_faces() == 0) {
-    throw InputError("closest_surface_anchor: surface '" + surface.name + "' has no face");
-  }
-  if (!point.allFinite()) {
-    throw InputError("closest_surface_anchor: point is not finite");
-  }
-  SurfaceAnchor best;
-  double best_d2 = std::numeric_limits<double>::infinity();
-  for (Eigen::Index f = 0; f < surface.num_faces(); ++f) {
-    const Eigen::Vector3d a = surface.vertices.row(surface.faces(f, 0)).transpose();
-    const Eigen::Vector3d b = surface.vertices.row(surface.faces(f, 1)).transpose();
-    const Eigen::Vector3d c = surface.vertices.row(surface.faces(f, 2)).transpose();
-    const std::array<double, 3> w = closest_on_triangle(point, a, b, c);
-    const double d2 = (w[0] * a + w[1] * b + w[2] * c - point).squaredNorm();
-    if (d2 < best_d2) {
-      best_d2 = d2;
-      best.face = f;
-      best.bary = w;
-    }
-  }
-  best.distance_m = std::sqrt(best_d2);
-  return best;
-}
-
 VolumeCorrector::VolumeCorrector(const mesh::SurfaceMesh& rest, const Eigen::MatrixX3d& anchors,
                                  const VolumeCorrectionOptions& options)
     : options_(options) {
@@ -281,13 +212,16 @@ VolumeCorrector::VolumeCorrector(const mesh::SurfaceMesh& rest, const Eigen::Mat
   max_offset_m_ = options.max_offset_fraction * mesh::bounding_box(rest).diagonal();
 
   std::vector<Eigen::Vector3d> points;
-  for (Eigen::Index a = 0; a < anchors.rows(); ++a) {
-    const SurfaceAnchor s = closest_surface_anchor(rest, anchors.row(a).transpose());
-    anchors_.push_back(s);
-    const Eigen::Index f = s.face;
-    points.push_back(s.bary[0] * rest.vertices.row(rest.faces(f, 0)).transpose() +
-                     s.bary[1] * rest.vertices.row(rest.faces(f, 1)).transpose() +
-                     s.bary[2] * rest.vertices.row(rest.faces(f, 2)).transpose());
+  if (anchors.rows() > 0) {
+    const mesh::TriangleTree tree(rest.vertices, rest.faces);
+    for (Eigen::Index a = 0; a < anchors.rows(); ++a) {
+      const mesh::SurfacePoint s = tree.closest(anchors.row(a).transpose());
+      anchors_.push_back(s);
+      const Eigen::Index f = s.face;
+      points.push_back(s.bary[0] * rest.vertices.row(rest.faces(f, 0)).transpose() +
+                       s.bary[1] * rest.vertices.row(rest.faces(f, 1)).transpose() +
+                       s.bary[2] * rest.vertices.row(rest.faces(f, 2)).transpose());
+    }
   }
   mask_.resize(rest.num_vertices());
   const double width = options.outer_radius_m - options.inner_radius_m;
@@ -301,7 +235,7 @@ VolumeCorrector::VolumeCorrector(const mesh::SurfaceMesh& rest, const Eigen::Mat
   // The corners of each anchor's triangle never move, whatever the mesh resolution: on a
   // coarse mesh they may lie beyond the inner radius, and the virtual coil, carried by their
   // barycentric blend, must stay put.
-  for (const SurfaceAnchor& a : anchors_) {
+  for (const mesh::SurfacePoint& a : anchors_) {
     for (int corner = 0; corner < 3; ++corner) {
       mask_[rest.faces(a.face, corner)] = 0.0;
     }
@@ -410,10 +344,10 @@ VolumeCorrectionFrame VolumeCorrector::apply(Eigen::MatrixX3d& vertices, const E
   out.max_vertex_displacement_mm = std::abs(root.alpha) * d.rowwise().norm().maxCoeff() * 1e3;
   double max_coil = 0.0;
   for (std::size_t a = 0; a < anchors_.size(); ++a) {
-    const SurfaceAnchor& s = anchors_[a];
+    const mesh::SurfacePoint& s = anchors_[a];
     Eigen::RowVector3d u = Eigen::RowVector3d::Zero();
     for (int corner = 0; corner < 3; ++corner) {
-      u += s.bary[static_cast<std::size_t>(corner)] * d.row(faces_(s.face, corner));
+      u += s.bary[corner] * d.row(faces_(s.face, corner));
     }
     u *= root.alpha;
     anchor_displacements.row(static_cast<Eigen::Index>(a)) = u;
@@ -434,6 +368,85 @@ VolumeCorrectionResult correct_volume(const mesh::SurfaceMesh& rest, const Eigen
   result.vertices = posed;
   result.frame = corrector.correct(result.vertices);
   return result;
+}
+
+void VolumeCorrectionSummary::add(const VolumeCorrectionFrame& f) {
+  if (frames == 0) {
+    ratio_before_min = ratio_before_max = f.ratio_before;
+    ratio_after_min = ratio_after_max = f.ratio_after;
+  }
+  ++frames;
+  frames_not_converged += f.converged ? 0 : 1;
+  if (f.converged) {
+    max_abs_alpha_mm = std::max(max_abs_alpha_mm, std::abs(f.alpha_m) * 1e3);
+  }
+  max_vertex_displacement_mm = std::max(max_vertex_displacement_mm, f.max_vertex_displacement_mm);
+  max_coil_displacement_mm = std::max(max_coil_displacement_mm, f.max_coil_displacement_mm);
+  ratio_before_min = std::min(ratio_before_min, f.ratio_before);
+  ratio_before_max = std::max(ratio_before_max, f.ratio_before);
+  ratio_after_min = std::min(ratio_after_min, f.ratio_after);
+  ratio_after_max = std::max(ratio_after_max, f.ratio_after);
+}
+
+std::vector<SkinnedModel::MorphTarget> AnimationVolumeCorrection::morph_targets(int part) const {
+  double scale = 0.0;
+  for (const double a : alpha_m) {
+    scale = std::max(scale, std::abs(a));
+  }
+  scale = scale > 0.0 ? scale : 1e-3;
+  std::vector<SkinnedModel::MorphTarget> out;
+  for (const double sign : {1.0, -1.0}) {
+    SkinnedModel::MorphTarget mt;
+    mt.name = sign > 0 ? "volume_correction_inflate" : "volume_correction_deflate";
+    mt.part = part;
+    mt.displacements = (sign * scale) * rest_morph;
+    for (const double a : alpha_m) {
+      mt.weights.push_back(std::max(0.0, sign * a) / scale);
+    }
+    out.push_back(std::move(mt));
+  }
+  return out;
+}
+
+AnimationVolumeCorrection correct_animation_volume(const SkinnedModel& model, int part,
+                                                   const Eigen::MatrixX3d& anchors,
+                                                   SkinningMethod method,
+                                                   const VolumeCorrectionOptions& options,
+                                                   const ProgressCallback& progress) {
+  if (part < 0 || part >= static_cast<int>(model.parts.size()) ||
+      part >= static_cast<int>(model.weights.size()) || !model.weights[static_cast<std::size_t>(part)]) {
+    throw InputError("volume correction: part " + std::to_string(part) +
+                     " is not a skinned part of the model");
+  }
+  const auto p = static_cast<std::size_t>(part);
+  const mesh::SurfaceMesh& rest = model.parts[p];
+  const SkinWeights& weights = *model.weights[p];
+  const VolumeCorrector corrector(rest, anchors, options);
+  AnimationVolumeCorrection out;
+  out.rest_morph = corrector.rest_morph_target();
+  SkinningOptions so;
+  so.method = method;
+  Skinner skinner(model.armature, weights, rest.vertices, so);
+  Skinner morphed(model.armature, weights, Eigen::MatrixX3d(rest.vertices + out.rest_morph), so);
+  const std::size_t nf = model.animation.frames.size();
+  out.alpha_m.assign(nf, 0.0);
+  out.frames.reserve(nf);
+  Eigen::MatrixX3d posed, posed_morph, directions, shift;
+  for (std::size_t f = 0; f < nf; ++f) {
+    const Pose& pose = model.animation.frames[f];
+    skinner.skin(pose, posed);
+    morphed.skin(pose, posed_morph);
+    directions = posed_morph - posed;
+    const VolumeCorrectionFrame fr = corrector.correct_along(posed, directions, shift);
+    out.summary.add(fr);
+    out.alpha_m[f] = fr.converged ? fr.alpha_m : 0.0;
+    out.frames.push_back(fr);
+    if ((f & 255) == 0) {
+      report(progress, "volume correction", double(f) / double(nf));
+    }
+  }
+  report(progress, "volume correction", 1.0);
+  return out;
 }
 
 } // namespace artimate::rig

@@ -26,7 +26,11 @@
 /// for directions that vanish where the mask does (a skinned rest_morph_target()). It is
 /// measured and reported per frame either way.
 
+#include "core/progress.h"
 #include "mesh/surface_mesh.h"
+#include "mesh/triangle_tree.h"
+#include "rig/export.h"
+#include "rig/skinning.h"
 
 #include <Eigen/Core>
 
@@ -54,18 +58,6 @@ struct VolumeCorrectionFrame {
   int iterations = 0;        ///< iterations used
   bool converged = false;    ///< false: no root within the search range; vertices unchanged
 };
-
-/// \brief A point on the rest surface: a face and barycentric coordinates of its corners.
-struct SurfaceAnchor {
-  Eigen::Index face = 0;                     ///< row of the rest mesh's faces
-  std::array<double, 3> bary{1.0, 0.0, 0.0}; ///< weights of the face's corners, sum 1
-  double distance_m = 0.0; ///< distance from the anchor to this point at rest, metres
-};
-
-/// \brief The closest point of the surface to `point` (brute force over the faces).
-/// \param point metres, model frame
-/// \throws InputError if the mesh is not well formed or has no face
-SurfaceAnchor closest_surface_anchor(const mesh::SurfaceMesh& surface, const Eigen::Vector3d& point);
 
 /// \brief Precomputed volume correction of one closed surface (the rest tongue): the mask,
 /// the anchors' closest points and V0 are computed once; correct() then runs per frame
@@ -110,7 +102,8 @@ public:
 
   double rest_volume_m3() const { return rest_volume_m3_; } ///< V0, m³
   const Eigen::VectorXd& mask() const { return mask_; }     ///< #V, in [0, 1]
-  const std::vector<SurfaceAnchor>& anchors() const { return anchors_; }
+  /// Each anchor's closest point on the rest surface (mesh/triangle_tree.h).
+  const std::vector<mesh::SurfacePoint>& anchors() const { return anchors_; }
   Eigen::Index num_vertices() const { return mask_.size(); }
   const VolumeCorrectionOptions& options() const { return options_; }
 
@@ -123,7 +116,7 @@ private:
   Eigen::MatrixX3i faces_;
   Eigen::VectorXd mask_;
   Eigen::MatrixX3d rest_morph_;
-  std::vector<SurfaceAnchor> anchors_;
+  std::vector<mesh::SurfacePoint> anchors_;
   VolumeCorrectionOptions options_;
   double rest_volume_m3_ = 0.0;
   double max_offset_m_ = 0.0;
@@ -141,5 +134,41 @@ VolumeCorrectionResult correct_volume(const mesh::SurfaceMesh& rest,
                                       const Eigen::MatrixX3d& anchors,
                                       const Eigen::MatrixX3d& posed,
                                       const VolumeCorrectionOptions& options = {});
+
+/// \brief Figures of a correction over an animation.
+struct VolumeCorrectionSummary {
+  double max_abs_alpha_mm = 0.0;           ///< largest |α| of a converged frame, mm
+  double max_vertex_displacement_mm = 0.0;
+  double max_coil_displacement_mm = 0.0;
+  std::int64_t frames = 0;
+  std::int64_t frames_not_converged = 0;
+  double ratio_before_min = 0.0, ratio_before_max = 0.0; ///< V/V0 skinned
+  double ratio_after_min = 0.0, ratio_after_max = 0.0;   ///< V/V0 corrected
+  void add(const VolumeCorrectionFrame& frame);
+};
+
+/// \brief The correction of one part over a whole animation: α per frame along the skinned
+/// rest morph target (VolumeCorrector::correct_along with skin(rest + D) − skin(rest)).
+struct AnimationVolumeCorrection {
+  Eigen::MatrixX3d rest_morph;                ///< D, #V×3, metres per unit α
+  std::vector<double> alpha_m;                ///< per frame, metres (0 where not converged)
+  std::vector<VolumeCorrectionFrame> frames;  ///< per frame
+  VolumeCorrectionSummary summary;
+  /// \brief The correction as two morph targets on `part` that players clamping weights to
+  /// [0, 1] (Blender, engines) replay exactly under LBS: "volume_correction_inflate" = s·D
+  /// and "volume_correction_deflate" = −s·D (s = the largest |α|, 1 mm if all are 0),
+  /// weighted max(±α, 0)/s ∈ [0, 1]; their sum is α·D, linear between keyframes as α.
+  std::vector<SkinnedModel::MorphTarget> morph_targets(int part) const;
+};
+
+/// \brief Corrects the volume of `model.parts[part]` in every frame of `model.animation`,
+/// skinned by `method`, anchored at `anchors` (#A×3 rest positions, metres).
+/// \param progress stage "volume correction"
+/// \throws InputError as VolumeCorrector and rig::Skinner, or for a part without weights
+AnimationVolumeCorrection correct_animation_volume(const SkinnedModel& model, int part,
+                                                   const Eigen::MatrixX3d& anchors,
+                                                   SkinningMethod method = SkinningMethod::lbs,
+                                                   const VolumeCorrectionOptions& options = {},
+                                                   const ProgressCallback& progress = {});
 
 } // namespace artimate::rig

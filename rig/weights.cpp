@@ -3,10 +3,9 @@
 #include "core/error.h"
 #include "mesh/check.h"
 
-#include <CGAL/AABB_traits.h>
-#include <CGAL/AABB_tree.h>
-#include <CGAL/AABB_triangle_primitive.h>
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include "core/disjoint_sets.h"
+#include "mesh/laplacian.h"
+#include "mesh/triangle_tree.h"
 
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
@@ -14,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <memory>
 #include <numeric>
 #include <sstream>
 #include <string>
@@ -193,55 +193,6 @@ SkinWeights jaw_weights(Eigen::Index num_vertices, const Armature& armature) {
 
 namespace {
 
-using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Point = Kernel::Point_3;
-using Triangle = Kernel::Triangle_3;
-using Segment = Kernel::Segment_3;
-using TriangleIt = std::vector<Triangle>::const_iterator;
-using Primitive = CGAL::AABB_triangle_primitive<Kernel, TriangleIt>;
-using Traits = CGAL::AABB_traits<Kernel, Primitive>;
-using Tree = CGAL::AABB_tree<Traits>;
-
-// Traversal for AABB_tree::traversal(): is the segment blocked by a triangle other than the
-// query vertex's own? Stops at the first such triangle, unlike all_intersected_primitives();
-// the same protocol as CGAL's own Do_intersect_traits, plus the skip.
-class BlockedTraits {
-public:
-  BlockedTraits(const Traits& traits, const std::vector<Triangle>& triangles,
-                const std::vector<Eigen::Index>& triangle_face, const Eigen::MatrixX3i& faces,
-                Eigen::Index vertex)
-      : traits_(traits), triangles_(triangles), triangle_face_(triangle_face), faces_(faces),
-        vertex_(vertex) {}
-
-  bool go_further() const { return !is_blocked_; }
-
-  void intersection(const Segment& query, const Primitive& primitive) {
-    const Eigen::Index f =
-        triangle_face_[static_cast<std::size_t>(primitive.id() - triangles_.cbegin())];
-    if (faces_(f, 0) == vertex_ || faces_(f, 1) == vertex_ || faces_(f, 2) == vertex_) {
-      return; // the vertex's own triangle: the segment starts on it
-    }
-    if (traits_.do_intersect_object()(query, primitive)) {
-      is_blocked_ = true;
-    }
-  }
-
-  template <class Node>
-  bool do_intersect(const Segment& query, const Node& node) const {
-    return traits_.do_intersect_object()(query, node.bbox());
-  }
-
-  bool is_blocked() const { return is_blocked_; }
-
-private:
-  const Traits& traits_;
-  const std::vector<Triangle>& triangles_;
-  const std::vector<Eigen::Index>& triangle_face_;
-  const Eigen::MatrixX3i& faces_;
-  Eigen::Index vertex_;
-  bool is_blocked_ = false;
-};
-
 void check_options(const BoneHeatOptions& o) {
   check_sparsify_options(o.sparsify);
   if (!(o.heat_constant > 0.0 && std::isfinite(o.heat_constant))) {
@@ -261,14 +212,6 @@ void check_options(const BoneHeatOptions& o) {
   }
 }
 
-int find_root(std::vector<int>& parent, int i) {
-  while (parent[static_cast<std::size_t>(i)] != i) {
-    parent[static_cast<std::size_t>(i)] =
-        parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
-    i = parent[static_cast<std::size_t>(i)];
-  }
-  return i;
-}
 
 Eigen::Vector3d closest_on_segment(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                                    const Eigen::Vector3d& b) {
@@ -299,7 +242,6 @@ public:
   BoneHeatResult solve() {
     BoneHeatResult result;
     result.num_components = num_components_;
-    assemble_laplacian_and_areas();
     if (options_.use_visibility) {
       build_tree();
     }
@@ -342,7 +284,7 @@ public:
     }
 
     // (A·H + L_c) w_b = A·H·p_b; rows of unreferenced vertices are w_b = p_b.
-    std::vector<Eigen::Triplet<double>> triplets = laplacian_;
+    std::vector<Eigen::Triplet<double>> triplets = laplacian_.triplets;
     Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(nv_, nb_);
     for (Eigen::Index v = 0; v < nv_; ++v) {
       const Nearest& n = nearest[static_cast<std::size_t>(v)];
@@ -354,7 +296,7 @@ public:
       const double ah = is_unreferenced ? 1.0
                         : n.bones.empty()
                             ? 0.0
-                            : area_[static_cast<std::size_t>(v)] * options_.heat_constant * k /
+                            : laplacian_.areas[v] * options_.heat_constant * k /
                                   (n.distance * n.distance);
       if (ah != 0.0) {
         triplets.emplace_back(static_cast<int>(v), static_cast<int>(v), ah);
@@ -432,30 +374,21 @@ private:
   // Degenerate triangles (no area to speak of) would give infinite cotangents; they are left
   // out of the Laplacian, the areas and the tree. Components are those of the rest.
   void classify_faces() {
-    const Eigen::Index nf = mesh_.num_faces();
-    is_good_face_.assign(static_cast<std::size_t>(nf), 0);
-    std::vector<int> parent(static_cast<std::size_t>(nv_));
-    std::iota(parent.begin(), parent.end(), 0);
+    mesh::LaplacianOptions lo;
+    lo.degenerate_ratio = 1e-10;
+    lo.vertex_area = options_.vertex_area;
+    laplacian_ = mesh::cotangent_laplacian(points_, mesh_.faces, lo);
+    DisjointSets sets(static_cast<int>(nv_));
     std::vector<char> used(static_cast<std::size_t>(nv_), 0);
-    for (Eigen::Index f = 0; f < nf; ++f) {
-      const int i = mesh_.faces(f, 0), j = mesh_.faces(f, 1), k = mesh_.faces(f, 2);
-      const Eigen::Vector3d a = point(i), b = point(j), c = point(k);
-      const double longest =
-          std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
-      const double twice_area = (b - a).cross(c - a).norm();
-      if (i == j || j == k || k == i || !(twice_area > 1e-10 * longest)) {
+    for (Eigen::Index f = 0; f < mesh_.num_faces(); ++f) {
+      if (!laplacian_.is_used_face[static_cast<std::size_t>(f)]) {
         continue;
       }
-      is_good_face_[static_cast<std::size_t>(f)] = 1;
+      const int i = mesh_.faces(f, 0), j = mesh_.faces(f, 1), k = mesh_.faces(f, 2);
       used[static_cast<std::size_t>(i)] = used[static_cast<std::size_t>(j)] =
           used[static_cast<std::size_t>(k)] = 1;
-      const int ri = find_root(parent, i);
-      for (int x : {j, k}) {
-        const int rx = find_root(parent, x);
-        if (rx != ri) {
-          parent[static_cast<std::size_t>(rx)] = ri;
-        }
-      }
+      sets.unite(i, j);
+      sets.unite(i, k);
     }
     component_.assign(static_cast<std::size_t>(nv_), -1);
     std::vector<int> label(static_cast<std::size_t>(nv_), -1);
@@ -464,7 +397,7 @@ private:
       if (!used[static_cast<std::size_t>(v)]) {
         continue;
       }
-      const int r = find_root(parent, static_cast<int>(v));
+      const int r = sets.find(static_cast<int>(v));
       if (label[static_cast<std::size_t>(r)] < 0) {
         label[static_cast<std::size_t>(r)] = num_components_++;
       }
@@ -472,82 +405,22 @@ private:
     }
   }
 
-  // Cotangent Laplacian (positive semi-definite: L_ii = Σ w_ij, L_ij = −w_ij, w_ij =
-  // (cot α + cot β)/2) and the lumped vertex areas.
-  void assemble_laplacian_and_areas() {
-    area_.assign(static_cast<std::size_t>(nv_), 0.0);
-    laplacian_.clear();
-    laplacian_.reserve(static_cast<std::size_t>(12 * mesh_.num_faces()));
-    for (Eigen::Index f = 0; f < mesh_.num_faces(); ++f) {
-      if (!is_good_face_[static_cast<std::size_t>(f)]) {
-        continue;
-      }
-      const int idx[3] = {mesh_.faces(f, 0), mesh_.faces(f, 1), mesh_.faces(f, 2)};
-      const Eigen::Vector3d p[3] = {point(idx[0]), point(idx[1]), point(idx[2])};
-      const double twice_area = (p[1] - p[0]).cross(p[2] - p[0]).norm();
-      double cot[3];
-      double dots[3];
-      for (int c = 0; c < 3; ++c) {
-        const Eigen::Vector3d e1 = p[(c + 1) % 3] - p[c];
-        const Eigen::Vector3d e2 = p[(c + 2) % 3] - p[c];
-        dots[c] = e1.dot(e2);
-        cot[c] = dots[c] / twice_area; // |e1 × e2| = twice the area for every corner
-      }
-      for (int c = 0; c < 3; ++c) {
-        // Corner c is opposite the edge (c+1, c+2).
-        const int i = idx[(c + 1) % 3], j = idx[(c + 2) % 3];
-        const double w = 0.5 * cot[c];
-        laplacian_.emplace_back(i, j, -w);
-        laplacian_.emplace_back(j, i, -w);
-        laplacian_.emplace_back(i, i, w);
-        laplacian_.emplace_back(j, j, w);
-      }
-      const double area = 0.5 * twice_area;
-      if (options_.vertex_area == VertexArea::barycentric) {
-        for (int c = 0; c < 3; ++c) {
-          area_[static_cast<std::size_t>(idx[c])] += area / 3.0;
-        }
-        continue;
-      }
-      // Meyer et al. 2003, "mixed" area: the Voronoi region where the triangle is not
-      // obtuse, else half the triangle to the obtuse corner and a quarter to the others.
-      const int obtuse = dots[0] < 0.0 ? 0 : dots[1] < 0.0 ? 1 : dots[2] < 0.0 ? 2 : -1;
-      for (int c = 0; c < 3; ++c) {
-        double a = 0.0;
-        if (obtuse < 0) {
-          const int n1 = (c + 1) % 3, n2 = (c + 2) % 3;
-          // |P Q|² cot R + |P R|² cot Q over 8, Q and R the other corners.
-          a = ((p[n1] - p[c]).squaredNorm() * cot[n2] + (p[n2] - p[c]).squaredNorm() * cot[n1]) /
-              8.0;
-        } else {
-          a = c == obtuse ? area / 2.0 : area / 4.0;
-        }
-        area_[static_cast<std::size_t>(idx[c])] += a;
-      }
-    }
-  }
-
   void build_tree() {
-    triangles_.clear();
-    triangle_face_.clear();
+    std::vector<Eigen::Index> good;
     for (Eigen::Index f = 0; f < mesh_.num_faces(); ++f) {
-      if (!is_good_face_[static_cast<std::size_t>(f)]) {
-        continue;
+      if (laplacian_.is_used_face[static_cast<std::size_t>(f)]) {
+        good.push_back(f);
       }
-      Point q[3];
-      for (int c = 0; c < 3; ++c) {
-        const Eigen::Vector3d x = point(mesh_.faces(f, c));
-        q[c] = Point(x.x(), x.y(), x.z());
-      }
-      if (CGAL::collinear(q[0], q[1], q[2])) {
-        continue; // exact test: CGAL's triangle predicates need non-degenerate triangles
-      }
-      triangles_.emplace_back(q[0], q[1], q[2]);
-      triangle_face_.push_back(f);
     }
-    tree_.clear();
-    tree_.insert(triangles_.cbegin(), triangles_.cend());
-    tree_.build();
+    Eigen::MatrixX3i faces(static_cast<Eigen::Index>(good.size()), 3);
+    for (std::size_t k = 0; k < good.size(); ++k) {
+      faces.row(static_cast<Eigen::Index>(k)) = mesh_.faces.row(good[k]);
+    }
+    try {
+      tree_ = std::make_unique<mesh::TriangleTree>(points_, faces);
+    } catch (const InputError&) {
+      tree_.reset(); // no face with an interior: nothing can block a segment
+    }
   }
 
   // Whether the segment from vertex v to point q (on a bone) crosses no triangle of the
@@ -558,16 +431,11 @@ private:
     const Eigen::Vector3d p = point(v);
     const double length = (q - p).norm();
     const double eps = options_.visibility_epsilon;
-    if (length <= 2.0 * eps || triangles_.empty()) {
+    if (length <= 2.0 * eps || !tree_) {
       return true;
     }
     const Eigen::Vector3d u = (q - p) / length;
-    const Eigen::Vector3d s = p + eps * u;
-    const Eigen::Vector3d e = q - eps * u;
-    const Segment seg(Point(s.x(), s.y(), s.z()), Point(e.x(), e.y(), e.z()));
-    BlockedTraits traversal(tree_.traits(), triangles_, triangle_face_, mesh_.faces, v);
-    tree_.traversal(seg, traversal);
-    return !traversal.is_blocked();
+    return !tree_->is_segment_blocked(p + eps * u, q - eps * u, v);
   }
 
   // The bones nearest vertex v (among the visible ones when `check_visibility`), with the
@@ -615,14 +483,10 @@ private:
   int nb_;
   Eigen::MatrixX3d points_;
   std::vector<Eigen::Vector3d> heads_, tails_;
-  std::vector<char> is_good_face_;
+  mesh::CotangentLaplacian laplacian_; // triplets, lumped areas, the faces used
   std::vector<int> component_;
   int num_components_ = 0;
-  std::vector<double> area_;
-  std::vector<Eigen::Triplet<double>> laplacian_;
-  std::vector<Triangle> triangles_;
-  std::vector<Eigen::Index> triangle_face_;
-  Tree tree_;
+  std::unique_ptr<mesh::TriangleTree> tree_;
 };
 
 } // namespace

@@ -8,6 +8,7 @@
 /// Pose::jaw. Exporters emit the jaw as one joint appended after the bones, so an influence
 /// index is also a joint index there.
 
+#include "mesh/laplacian.h"
 #include "mesh/surface_mesh.h"
 #include "rig/armature.h"
 
@@ -78,10 +79,9 @@ SkinWeights rigid_weights(Eigen::Index num_vertices, const Armature& armature, i
 SkinWeights jaw_weights(Eigen::Index num_vertices, const Armature& armature);
 
 /// \brief How the lumped vertex areas of the Laplacian's mass matrix are computed.
-enum class VertexArea {
-  mixed_voronoi, ///< Meyer, Desbrun, Schröder & Barr 2003: Voronoi, obtuse triangles split
-  barycentric,   ///< one third of each incident triangle's area
-};
+/// The mass matrix of bone heat's Laplacian (mesh/laplacian.h): mixed_voronoi (Meyer,
+/// Desbrun, Schröder & Barr 2003) or barycentric.
+using VertexArea = mesh::VertexArea;
 
 struct BoneHeatOptions {
   double heat_constant = 1.0;       ///< c in H = c·k/d² (Baran & Popović use 1); > 0

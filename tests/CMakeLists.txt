@@ -160,8 +160,8 @@ add_subdirectory(cli)
 
 artimate_add_gtest(rig_tests
   SOURCES
-    rig/armature_test.cpp
-    rig/gltf_read_test.cpp rig/tet_weights_test.cpp rig/volume_correction_test.cpp
+    rig/armature_test.cpp rig/corrective_test.cpp
+    rig/gltf_read_test.cpp rig/tet_weights_test.cpp rig/tet_poser_test.cpp rig/volume_correction_test.cpp
     rig/seeds_test.cpp rig/weights_test.cpp rig/skinning_test.cpp rig/export_test.cpp
   DEPS artimate::rig artimate::model tinyxml2::tinyxml2)
 
@@ -196,6 +196,7 @@ artimate_add_gtest(pipeline_tests
     pipeline/audit_test.cpp
     pipeline/mri_import_test.cpp
     pipeline/render_test.cpp
+    pipeline/shape_frame_test.cpp
   DEPS artimate::pipeline artimate::rig)
 # pipeline/audit_test.cpp reads the .vtu files back with VTK's own reader.
 find_package(MPI COMPONENTS C)

@@ -86,43 +86,45 @@ void fixed_axes(vtkChartXY* chart, double x0, double x1, double y0, double y1) {
 
 } // namespace
 
-void plot_volume_ratio(const std::vector<double>& times_s,
-                       const std::vector<VolumeRatioSeries>& series,
-                       const std::filesystem::path& png, const VolumeRatioPlotOptions& options) {
-  const char* ctx = "volume plot";
+void plot_time_series(const std::vector<double>& times_s, const std::vector<TimeSeries>& series,
+                      const std::filesystem::path& png, const TimeSeriesPlotOptions& options) {
+  const std::string what = options.what;
+  const char* ctx = what.c_str();
   detail::check_image_size(ctx, "width", options.width);
   detail::check_image_size(ctx, "height", options.height);
   if (times_s.empty()) {
-    throw InputError("volume plot: no frames (times_s is empty)");
+    throw InputError(what + ": no frames (times_s is empty)");
   }
   if (series.empty()) {
-    throw InputError("volume plot: no series given");
+    throw InputError(what + ": no series given");
   }
   for (std::size_t f = 0; f < times_s.size(); ++f) {
     if (!std::isfinite(times_s[f])) {
-      throw InputError("volume plot: time of frame " + std::to_string(f) + " is " +
+      throw InputError(what + ": time of frame " + std::to_string(f) + " is " +
                        num(times_s[f]) + ", expected a finite value in seconds");
     }
     if (f > 0 && times_s[f] < times_s[f - 1]) {
-      throw InputError("volume plot: time of frame " + std::to_string(f) + " (" +
+      throw InputError(what + ": time of frame " + std::to_string(f) + " (" +
                        num(times_s[f]) + " s) is before frame " + std::to_string(f - 1) + "'s (" +
                        num(times_s[f - 1]) + " s); expected non-decreasing times");
     }
   }
   for (const auto& s : series) {
-    if (s.ratio.size() != times_s.size()) {
-      throw InputError("volume plot: series '" + s.name + "' has " + std::to_string(s.ratio.size()) +
-                       " ratios for " + std::to_string(times_s.size()) + " frames");
+    if (s.values.size() != times_s.size()) {
+      throw InputError(what + ": series '" + s.name + "' has " + std::to_string(s.values.size()) +
+                       " values for " + std::to_string(times_s.size()) + " frames");
     }
-    for (std::size_t f = 0; f < s.ratio.size(); ++f) {
-      if (std::isinf(s.ratio[f])) {
-        throw InputError("volume plot: series '" + s.name + "' frame " + std::to_string(f) +
-                         ": V/V0 is " + num(s.ratio[f]) + ", expected finite (or NaN for a gap)");
+    for (std::size_t f = 0; f < s.values.size(); ++f) {
+      if (std::isinf(s.values[f])) {
+        throw InputError(what + ": series '" + s.name + "' frame " + std::to_string(f) +
+                         ": value " + num(s.values[f]) + ", expected finite (or NaN for a gap)");
       }
     }
   }
-  if (!(options.band >= 0.0 && options.band < 1.0)) {
-    throw InputError("volume plot: band " + num(options.band) + " out of range [0, 1)");
+  for (const ReferenceLine& l : options.lines) {
+    if (!std::isfinite(l.value)) {
+      throw InputError(what + ": reference line at " + num(l.value) + ", expected a finite value");
+    }
   }
   check_segments(ctx, options.segments);
 
@@ -138,7 +140,7 @@ void plot_volume_ratio(const std::vector<double>& times_s,
   const float plot_w = float(options.width) - left - right;
   const float plot_h = float(options.height) - top - bottom;
   if (plot_w < 40.0f || plot_h < 30.0f) {
-    throw InputError("volume plot: image " + std::to_string(options.width) + "x" +
+    throw InputError(what + ": image " + std::to_string(options.width) + "x" +
                      std::to_string(options.height) + " px is too small for the chart and series "
                      "names of " + std::to_string(longest) + " characters");
   }
@@ -150,13 +152,11 @@ void plot_volume_ratio(const std::vector<double>& times_s,
     t1 = t0 + 1.0;
   }
   Range range;
-  range.add(1.0);
-  if (options.band > 0.0) {
-    range.add(1.0 - options.band);
-    range.add(1.0 + options.band);
+  for (const ReferenceLine& l : options.lines) {
+    range.add(l.value);
   }
   for (const auto& s : series) {
-    for (double r : s.ratio) {
+    for (double r : s.values) {
       range.add(r);
     }
   }
@@ -169,15 +169,15 @@ void plot_volume_ratio(const std::vector<double>& times_s,
   chart->SetLayoutStrategy(vtkChart::AXES_TO_RECT);
   chart->SetSize(vtkRectf(left, bottom, plot_w, plot_h));
   chart->SetAutoAxes(false);
-  detail::style_axis(chart->GetAxis(vtkAxis::LEFT), "V/V0");
+  detail::style_axis(chart->GetAxis(vtkAxis::LEFT), options.y_label);
   detail::style_axis(chart->GetAxis(vtkAxis::BOTTOM), "time (s)");
   fixed_axes(chart, t0, t1, yr.lo, yr.hi);
 
-  // Reference and band first, so the series are drawn over them.
-  detail::add_segment_line(chart, keep, t0, 1.0, t1, 1.0, kReferenceGrey, 1.5f);
-  if (options.band > 0.0) {
-    for (double y : {1.0 - options.band, 1.0 + options.band}) {
-      vtkPlot* line = detail::add_segment_line(chart, keep, t0, y, t1, y, kBandGrey, 1.5f);
+  // Reference lines first, so the series are drawn over them.
+  for (const ReferenceLine& l : options.lines) {
+    vtkPlot* line = detail::add_segment_line(chart, keep, t0, l.value, t1, l.value,
+                                             l.dashed ? kBandGrey : kReferenceGrey, 1.5f);
+    if (l.dashed) {
       line->GetPen()->SetLineType(vtkPen::DASH_LINE);
     }
   }
@@ -198,7 +198,7 @@ void plot_volume_ratio(const std::vector<double>& times_s,
     col->SetName(("series " + std::to_string(k)).c_str());
     col->SetNumberOfTuples(static_cast<vtkIdType>(times_s.size()));
     for (std::size_t f = 0; f < times_s.size(); ++f) {
-      col->SetValue(static_cast<vtkIdType>(f), series[k].ratio[f]); // NaN breaks the line
+      col->SetValue(static_cast<vtkIdType>(f), series[k].values[f]); // NaN breaks the line
     }
     table->AddColumn(col);
   }
@@ -231,6 +231,31 @@ void plot_volume_ratio(const std::vector<double>& times_s,
   legend->SetPoint(vtkVector2f(left + plot_w + 12.0f, bottom + plot_h - box.GetHeight()));
   window->Render();
   detail::write_window_png(window, png);
+}
+
+void plot_volume_ratio(const std::vector<double>& times_s,
+                       const std::vector<VolumeRatioSeries>& series,
+                       const std::filesystem::path& png, const VolumeRatioPlotOptions& options) {
+  if (!(options.band >= 0.0 && options.band < 1.0)) {
+    throw InputError("volume plot: band " + num(options.band) + " out of range [0, 1)");
+  }
+  TimeSeriesPlotOptions o;
+  o.segments = options.segments;
+  o.lines.push_back({1.0, false});
+  if (options.band > 0.0) {
+    o.lines.push_back({1.0 - options.band, true});
+    o.lines.push_back({1.0 + options.band, true});
+  }
+  o.y_label = "V/V0";
+  o.width = options.width;
+  o.height = options.height;
+  o.title = options.title;
+  o.what = "volume plot";
+  std::vector<TimeSeries> values;
+  for (const VolumeRatioSeries& s : series) {
+    values.push_back({s.name, s.ratio});
+  }
+  plot_time_series(times_s, values, png, o);
 }
 
 JacobianHistogram bin_jacobians(const std::vector<double>& values,

@@ -18,6 +18,42 @@
 
 namespace artimate::viz {
 
+/// \brief One curve over time (e.g. "skinned", "passive RMS").
+struct TimeSeries {
+  std::string name;           ///< legend text (UTF-8)
+  std::vector<double> values; ///< one per time; NaN leaves a gap
+};
+
+/// \brief A horizontal reference line (e.g. V/V0 = 1, a goal of 0.1 mm).
+struct ReferenceLine {
+  double value = 0.0;
+  bool dashed = false; ///< dashed grey (110) instead of solid dark grey (64)
+};
+
+struct TimeSeriesPlotOptions {
+  std::vector<PlotSegment> segments; ///< boundaries (vertical grey lines) and labels; empty = none
+  std::vector<ReferenceLine> lines;  ///< drawn under the series, always inside the y range
+  std::string y_label = "value";     ///< left axis title (the bottom one is "time (s)")
+  int width = 1200;    ///< image width, pixels, in [64, 8192]
+  int height = 500;    ///< image height, pixels, in [64, 8192]
+  std::string title;   ///< above the chart; empty = none
+  std::string what = "time-series plot"; ///< what the plot is called in messages
+};
+
+/// \brief Draws series over time: one coloured line per series (the palette of plot.h, in
+/// order), the reference lines, the segment boundaries as vertical grey (160) lines and the
+/// labels along the top axis, a legend in the right margin.
+/// \param times_s frame times, seconds (the recording's clock), finite and non-decreasing,
+///        at least one
+/// \param series at least one; each with exactly times_s.size() values (finite or NaN)
+/// \param png target file; its folder must exist
+/// \throws InputError for empty inputs, a length mismatch (naming the series), a
+///         non-finite or decreasing time (naming the frame), an infinite value or line, an
+///         image size out of range or a bad segment interval; nothing is written
+/// \throws IoError without an X display or when the file cannot be written
+void plot_time_series(const std::vector<double>& times_s, const std::vector<TimeSeries>& series,
+                      const std::filesystem::path& png, const TimeSeriesPlotOptions& options);
+
 /// \brief One curve of V/V0 over time (e.g. "LBS", "DQS", "LBS + correction").
 struct VolumeRatioSeries {
   std::string name;          ///< legend text (UTF-8)
@@ -32,17 +68,9 @@ struct VolumeRatioPlotOptions {
   std::string title;   ///< above the chart; empty = none
 };
 
-/// \brief Draws V/V0 over time: one coloured line per series (the palette of plot.h, in
-/// order), a dark grey (64) line at 1, dashed grey (110) lines at 1 ± band, the segment boundaries as
-/// vertical grey (160) lines and the labels along the top axis, a legend in the right margin.
-/// \param times_s frame times, seconds (the recording's clock), finite and non-decreasing,
-///        at least one
-/// \param series at least one; each with exactly times_s.size() ratios (finite or NaN)
-/// \param png target file; its folder must exist
-/// \throws InputError for empty inputs, a length mismatch (naming the series), a
-///         non-finite or decreasing time (naming the frame), an infinite ratio, a band out of
-///         range, an image size out of range or a bad segment interval; nothing is written
-/// \throws IoError without an X display or when the file cannot be written
+/// \brief Draws V/V0 over time: plot_time_series() with the y axis "V/V0", a solid line at
+/// 1 and dashed lines at 1 ± band.
+/// \throws as plot_time_series(), and InputError for a band out of range
 void plot_volume_ratio(const std::vector<double>& times_s,
                        const std::vector<VolumeRatioSeries>& series,
                        const std::filesystem::path& png, const VolumeRatioPlotOptions& options);

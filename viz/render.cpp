@@ -2,6 +2,7 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "mesh/vtk_polydata.h"
 #include "viz/chart_detail.h"
 #include "viz/render_detail.h"
 
@@ -62,11 +63,6 @@ void check_marker(const SceneMarker& m, const char* kind) {
 
 namespace detail {
 
-QuietVtk::QuietVtk() : previous_(vtkObject::GetGlobalWarningDisplay()) {
-  vtkObject::GlobalWarningDisplayOff();
-}
-QuietVtk::~QuietVtk() { vtkObject::SetGlobalWarningDisplay(previous_); }
-
 bool has_display() {
 #if defined(__linux__)
   const char* display = std::getenv("DISPLAY");
@@ -80,8 +76,7 @@ void require_display(const std::string& what) {
   // Debian's VTK renders through GLX; without an X server it aborts the process instead of
   // failing, so we fail first with an actionable message.
   if (!has_display()) {
-    throw IoError(what + ": no X display (DISPLAY is not set) for offscreen rendering; run "
-                         "under `xvfb-run -a` (e.g. `xvfb-run -a artimate render ...`)");
+    throw DisplayError(what + ": no X display (DISPLAY is not set) for offscreen rendering");
   }
 }
 
@@ -122,22 +117,11 @@ vtkSmartPointer<vtkLookupTable> make_lookup_table(const ColourMap& map) {
 }
 
 vtkSmartPointer<vtkPolyData> part_polydata(const ScenePart& part) {
-  auto points = vtkSmartPointer<vtkPoints>::New();
-  points->SetDataTypeToDouble();
-  points->SetNumberOfPoints(part.vertices.rows());
-  for (Eigen::Index i = 0; i < part.vertices.rows(); ++i) {
-    // Millimetres: keeps VTK's clipping-range and picking tolerances in a comfortable range.
-    points->SetPoint(i, 1e3 * part.vertices(i, 0), 1e3 * part.vertices(i, 1),
-                     1e3 * part.vertices(i, 2));
-  }
-  auto polys = vtkSmartPointer<vtkCellArray>::New();
-  for (Eigen::Index f = 0; f < part.faces.rows(); ++f) {
-    const vtkIdType ids[3] = {part.faces(f, 0), part.faces(f, 1), part.faces(f, 2)};
-    polys->InsertNextCell(3, ids);
-  }
-  auto poly = vtkSmartPointer<vtkPolyData>::New();
-  poly->SetPoints(points);
-  poly->SetPolys(polys);
+  // Millimetres: keeps VTK's clipping-range and picking tolerances in a comfortable range.
+  mesh::PolyDataOptions o;
+  o.scale = 1e3;
+  o.what = "render: part '" + part.name + "'";
+  const vtkSmartPointer<vtkPolyData> poly = mesh::to_polydata(part.vertices, part.faces, o);
   if (part.scalars.size() > 0) {
     auto values = vtkSmartPointer<vtkDoubleArray>::New();
     values->SetName("scalars");

@@ -3,6 +3,7 @@
 /// \brief Internal to viz/: the VTK scene building shared by the offscreen renders
 /// (viz/render.cpp) and the interactive viewer (viz/viewer.cpp). Not installed; VTK types.
 
+#include "mesh/vtk_polydata.h"
 #include "viz/render.h"
 
 #include <vtkActor.h>
@@ -19,22 +20,13 @@
 
 namespace artimate::viz::detail {
 
-/// Silences VTK's global warning output for its lifetime (library code never prints).
-class QuietVtk {
-public:
-  QuietVtk();
-  ~QuietVtk();
-  QuietVtk(const QuietVtk&) = delete;
-  QuietVtk& operator=(const QuietVtk&) = delete;
-
-private:
-  int previous_;
-};
+/// Silences VTK's global warning output while one exists (mesh/vtk_polydata.h).
+using QuietVtk = mesh::QuietVtk;
 
 /// True when an X display is available (always true off Linux).
 bool has_display();
 
-/// \throws IoError "<what>: no X display ...; run under `xvfb-run -a` ..." without one.
+/// \throws DisplayError "<what>: no X display ..." without one.
 void require_display(const std::string& what);
 
 /// The actors of one scene, in Scene order.

@@ -556,10 +556,8 @@ void require_valid_viewer(const ViewerContent& content, const ViewerOptions& opt
 ViewerReport run_viewer(const ViewerContent& content, const ViewerOptions& options) {
   require_valid_viewer(content, options);
   if (!detail::has_display()) {
-    throw IoError("view: no X display (DISPLAY is not set): the interactive viewer needs a "
-                  "window; use `artimate render BUNDLE ...` or `artimate view BUNDLE "
-                  "--screenshot PNG --frame N` for images, under `xvfb-run -a` on a machine "
-                  "without a screen");
+    throw DisplayError("view: no X display (DISPLAY is not set): the interactive viewer needs a window",
+                       DisplayError::Need::window);
   }
   detail::QuietVtk quiet;
   Viewer viewer(content, options);

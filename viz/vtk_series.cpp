@@ -22,6 +22,8 @@
 #include <vtkXMLPolyDataWriter.h>
 #include <vtkXMLUnstructuredGridWriter.h>
 
+#include "mesh/vtk_polydata.h"
+
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -31,106 +33,20 @@
 namespace artimate::viz {
 namespace {
 
-// VTK reports through its global output window; library code never prints, so failures
-// are detected from return codes instead. The switch is global, and writers may run on
-// several threads at once (pipeline/bundle.cpp writes frames in parallel): the first writer
-// in turns warnings off, the last one out restores them.
-std::mutex quiet_mutex;
-int quiet_depth = 0;
-int quiet_previous = 0;
-
-struct QuietVtk {
-  QuietVtk() {
-    const std::lock_guard<std::mutex> lock(quiet_mutex);
-    if (quiet_depth++ == 0) {
-      quiet_previous = vtkObject::GetGlobalWarningDisplay();
-      vtkObject::GlobalWarningDisplayOff();
-    }
-  }
-  ~QuietVtk() {
-    const std::lock_guard<std::mutex> lock(quiet_mutex);
-    if (--quiet_depth == 0) {
-      vtkObject::SetGlobalWarningDisplay(quiet_previous);
-    }
-  }
-  QuietVtk(const QuietVtk&) = delete;
-  QuietVtk& operator=(const QuietVtk&) = delete;
-};
+using mesh::QuietVtk;
 
 std::string where(const std::filesystem::path& path) { return path.string() + ": "; }
 
 constexpr double kFloatMax = static_cast<double>(std::numeric_limits<float>::max());
 
-vtkSmartPointer<vtkPoints> make_points(const std::filesystem::path& path,
-                                       const Eigen::MatrixX3d& vertices, double scale,
-                                       bool float32) {
-  if (!std::isfinite(scale) || scale <= 0.0) {
-    throw InputError(where(path) + "position scale must be finite and > 0, got " +
-                     std::to_string(scale));
-  }
-  auto points = vtkSmartPointer<vtkPoints>::New();
-  if (float32) {
-    points->SetDataTypeToFloat();
-  } else {
-    points->SetDataTypeToDouble();
-  }
-  points->SetNumberOfPoints(vertices.rows());
-  for (Eigen::Index i = 0; i < vertices.rows(); ++i) {
-    const Eigen::Vector3d p = vertices.row(i).transpose() * scale;
-    if (!p.allFinite()) {
-      throw InputError(where(path) + "vertex " + std::to_string(i) + " is not finite");
-    }
-    if (float32 && p.cwiseAbs().maxCoeff() > kFloatMax) {
-      throw InputError(where(path) + "vertex " + std::to_string(i) +
-                       " is beyond the range of Float32");
-    }
-    points->SetPoint(i, p.data());
-  }
-  return points;
-}
-
-// Whether every offset (up to cells × corners) fits an Int32.
-bool fits_int32(Eigen::Index cells, int corners) {
-  return static_cast<std::int64_t>(cells) * corners <= std::numeric_limits<std::int32_t>::max();
-}
-
-// VTK's XML writer stores a cell array's offsets and connectivity with the arrays' own type,
-// so 32-bit storage is what makes the file's ids Int32.
-template <int N, typename IdArray>
-vtkSmartPointer<vtkCellArray> make_cells_as(const std::filesystem::path& path,
-                                            const Eigen::Matrix<int, Eigen::Dynamic, N>& cells,
-                                            Eigen::Index num_vertices, const char* what) {
-  vtkNew<IdArray> offsets;
-  vtkNew<IdArray> connectivity;
-  offsets->SetNumberOfValues(cells.rows() + 1);
-  connectivity->SetNumberOfValues(cells.rows() * N);
-  offsets->SetValue(0, 0);
-  for (Eigen::Index c = 0; c < cells.rows(); ++c) {
-    for (int k = 0; k < N; ++k) {
-      const int v = cells(c, k);
-      if (v < 0 || v >= num_vertices) {
-        throw InputError(where(path) + what + " " + std::to_string(c) + " refers to vertex " +
-                         std::to_string(v) + ", but there are " +
-                         std::to_string(num_vertices) + " vertices");
-      }
-      connectivity->SetValue(c * N + k, v);
-    }
-    offsets->SetValue(c + 1, (c + 1) * N);
-  }
-  auto array = vtkSmartPointer<vtkCellArray>::New();
-  array->SetData(offsets, connectivity);
-  return array;
-}
-
-template <int N>
-vtkSmartPointer<vtkCellArray> make_cells(const std::filesystem::path& path,
-                                         const Eigen::Matrix<int, Eigen::Dynamic, N>& cells,
-                                         Eigen::Index num_vertices, const char* what,
-                                         bool int32_ids) {
-  if (int32_ids && fits_int32(cells.rows(), N)) {
-    return make_cells_as<N, vtkTypeInt32Array>(path, cells, num_vertices, what);
-  }
-  return make_cells_as<N, vtkIdTypeArray>(path, cells, num_vertices, what);
+mesh::PolyDataOptions vtk_options(const std::filesystem::path& path, double scale, bool float32,
+                                  bool int32_ids) {
+  mesh::PolyDataOptions o;
+  o.scale = scale;
+  o.float32 = float32;
+  o.int32_ids = int32_ids;
+  o.what = path.string();
+  return o;
 }
 
 void add_arrays(const std::filesystem::path& path, vtkDataSetAttributes* attributes,
@@ -233,9 +149,8 @@ void write_vtp(const std::filesystem::path& path, const Eigen::MatrixX3d& vertic
                const Eigen::MatrixX3i& faces, const std::vector<DataArray>& point_data,
                const std::vector<DataArray>& cell_data, const VtkWriteOptions& options) {
   QuietVtk quiet;
-  vtkNew<vtkPolyData> data;
-  data->SetPoints(make_points(path, vertices, options.scale, options.float32));
-  data->SetPolys(make_cells<3>(path, faces, vertices.rows(), "face", options.int32_ids));
+  const vtkSmartPointer<vtkPolyData> data = mesh::to_polydata(
+      vertices, faces, vtk_options(path, options.scale, options.float32, options.int32_ids));
   add_arrays(path, data->GetPointData(), point_data, vertices.rows(), "point", options.float32);
   add_arrays(path, data->GetCellData(), cell_data, faces.rows(), "cell", options.float32);
   add_field_data(data, options);
@@ -247,9 +162,9 @@ void write_vtu(const std::filesystem::path& path, const Eigen::MatrixX3d& vertic
                const std::vector<DataArray>& cell_data, const VtkWriteOptions& options) {
   QuietVtk quiet;
   vtkNew<vtkUnstructuredGrid> data;
-  data->SetPoints(make_points(path, vertices, options.scale, options.float32));
-  data->SetCells(VTK_TETRA,
-                 make_cells<4>(path, tets, vertices.rows(), "tetrahedron", options.int32_ids));
+  const mesh::PolyDataOptions vo = vtk_options(path, options.scale, options.float32, options.int32_ids);
+  data->SetPoints(mesh::to_vtk_points(vertices, vo));
+  data->SetCells(VTK_TETRA, mesh::to_vtk_cells(tets, vertices.rows(), vo));
   add_arrays(path, data->GetPointData(), point_data, vertices.rows(), "point", options.float32);
   add_arrays(path, data->GetCellData(), cell_data, tets.rows(), "cell", options.float32);
   add_field_data(data, options);

@@ -196,7 +196,7 @@ artimate_cli_test(convert_json SHARED
   ARGS -q ema convert ${_ema}/rticulate/0025.pos out.ema --head-correct ch01,ch02,ch06
        --reference-frame 0 --resample 100 --json
   CHECK -DMUST_EXIST=out.ema -DJSON=ON -DSTDERR_LINES=0
-  "-DJSON_EXPECT=format_in=ag500@@format_out=est@@num_frames_in=20@@num_frames_out=10@@head_correction.reference_coils.2=ch06@@head_correction.reference=frame 0@@head_correction.frames_not_fitted=0")
+  "-DJSON_EXPECT=format_in=ag500@@format_out=est@@num_frames_in=20@@num_frames_out=10@@preprocessing.head_correction.reference_coils.2=ch06@@preprocessing.head_correction.reference=frame 0@@preprocessing.head_correction.frames_without_fit=0@@preprocessing.resampling.to_hz=100.0")
 artimate_cli_test(convert_ndi_repair SHARED
   ARGS ema convert ${_ema}/ematoblender/Example3.tsv out.pos --repair --max-gap 30
   CHECK -DMUST_EXIST=out.pos "-DSTDERR_REGEX=repair: [0-9]+ gaps filled@@wrote out.pos: ag501, 15 channels")

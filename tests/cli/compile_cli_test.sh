@@ -166,7 +166,7 @@ PY
   ;;
 bad_skinning)
   example
-  expect_error "artimate.toml: skinning method 'xyz' is not one of lbs" "$exe" compile ex/artimate.toml --out o --skinning xyz
+  expect_error "--skinning: skinning method 'xyz' is not one of lbs" "$exe" compile ex/artimate.toml --out o --skinning xyz
   [ ! -e o ] || fail "output written"
   expect_error "skinning method 'xyz' is not one of lbs" "$exe" compile --skinning xyz
   [ ! -e out ] || fail "output written"
@@ -212,7 +212,7 @@ import json
 r = json.load(open("out/default/validation/report.json"))
 m = json.load(open("out/default/manifest.json"))
 v = r["volume_correction"]
-assert v["enabled"] and v["analysis"]["frames_not_converged"] == 0, v
+assert v["enabled"] and v["solved"]["frames_not_converged"] == 0, v
 a = v["analysis"]
 assert a["ratio_before"]["min"] < 0.99, a  # LBS alone loses more than 1 %
 assert 0.99 <= a["ratio_after"]["min"] <= a["ratio_after"]["max"] <= 1.01, a

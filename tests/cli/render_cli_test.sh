@@ -83,7 +83,7 @@ no_model)
   ;;
 frame_range)
   bundle
-  expect_error 1 "frame 100000 .*out of range \[0, [0-9]+\] .*frames" \
+  expect_error 1 "--frames: frame 100000 is out of range \(the animation has [0-9]+ frames" \
       "$exe" render $B --frames 0,100000 -o r
   [ ! -e r ] || fail "output written"
   expect_error 1 "frame 100000 out of range" "$exe" view $B --screenshot s.png --frame 100000

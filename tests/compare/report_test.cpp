@@ -1,5 +1,7 @@
 #include "compare/report.h"
 
+#include "core/error.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,6 +12,36 @@
 
 namespace artimate::compare {
 namespace {
+
+/// The points of `frames` (one row per frame, one column per name) as PointTrajectories.
+PointTrajectories points(const std::vector<std::string>& names,
+                         const std::vector<std::vector<Eigen::Vector3d>>& frames, const FrameTiming& t) {
+  PointTrajectories out(names, static_cast<std::int64_t>(frames.size()), t.frame_rate_hz, t.start_time_s);
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    if (frames[f].size() != names.size()) {
+      throw InputError("frame " + std::to_string(f) + " has " + std::to_string(frames[f].size()) +
+                       " points for " + std::to_string(names.size()) + " names");
+    }
+    for (std::size_t c = 0; c < names.size(); ++c) {
+      out.position(static_cast<std::int64_t>(f), static_cast<int>(c)) = frames[f][c];
+    }
+  }
+  return out;
+}
+
+/// compare_trajectories on frames written as nested vectors.
+TrajectoryComparison compare(const std::vector<std::string>& names,
+                             const std::vector<std::vector<Eigen::Vector3d>>& reference,
+                             const std::vector<std::vector<Eigen::Vector3d>>& model, const FrameTiming& t,
+                             const TrajectoryOptions& options = {}) {
+  return compare_trajectories(points(names, reference, t), points(names, model, t), options);
+}
+TrajectoryComparison compare(const std::vector<std::string>& names,
+                             const std::vector<std::vector<Eigen::Vector3d>>& reference,
+                             const std::vector<std::vector<Eigen::Vector3d>>& model, const FrameTiming& t,
+                             const ema::Tier& tier, const TrajectoryOptions& options = {}) {
+  return compare_trajectories(points(names, reference, t), points(names, model, t), tier, options);
+}
 
 using nlohmann::json;
 using Frames = std::vector<std::vector<Eigen::Vector3d>>;
@@ -34,8 +66,8 @@ TrajectoryComparison sample_comparison(bool with_tier) {
   tier.name = "phones";
   tier.items = {{0.0, 0.02, "t"}, {0.02, 0.05, "a"}};
   return with_tier
-             ? compare_trajectories({"TTipC", "TBackC"}, reference, model, {100.0, 0.5}, tier)
-             : compare_trajectories({"TTipC", "TBackC"}, reference, model, {100.0, 0.5});
+             ? compare({"TTipC", "TBackC"}, reference, model, {100.0, 0.5}, tier)
+             : compare({"TTipC", "TBackC"}, reference, model, {100.0, 0.5});
 }
 
 TEST(ReportTest, error_stats_keys_and_values) {
@@ -111,7 +143,7 @@ TEST(ReportTest, segments_json) {
   ema::Tier tier;
   tier.name = "words";
   tier.items = {{0.5, 0.52, "t"}, {0.52, 0.6, "a"}};
-  c = compare_trajectories({"TTipC", "TBackC"}, reference, model, {100.0, 0.5}, tier);
+  c = compare({"TTipC", "TBackC"}, reference, model, {100.0, 0.5}, tier);
   j = to_json(c);
   const json& t = j.at("segments")[0];
   EXPECT_EQ(t.at("label"), "t");
@@ -220,7 +252,7 @@ TEST(ReportTest, summary_of_partial_report) {
   Frames reference(1, std::vector<Eigen::Vector3d>(
                           1, Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN())));
   ValidationReport empty_coil;
-  empty_coil.virtual_vs_coils = compare_trajectories({"TTipC"}, reference, reference, {100.0, 0.0});
+  empty_coil.virtual_vs_coils = compare({"TTipC"}, reference, reference, {100.0, 0.0});
   EXPECT_NE(summary(empty_coil).find("- / -"), std::string::npos) << summary(empty_coil);
 }
 

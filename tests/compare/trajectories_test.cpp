@@ -12,6 +12,36 @@
 namespace artimate::compare {
 namespace {
 
+/// The points of `frames` (one row per frame, one column per name) as PointTrajectories.
+PointTrajectories points(const std::vector<std::string>& names,
+                         const std::vector<std::vector<Eigen::Vector3d>>& frames, const FrameTiming& t) {
+  PointTrajectories out(names, static_cast<std::int64_t>(frames.size()), t.frame_rate_hz, t.start_time_s);
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    if (frames[f].size() != names.size()) {
+      throw InputError("frame " + std::to_string(f) + " has " + std::to_string(frames[f].size()) +
+                       " points for " + std::to_string(names.size()) + " names");
+    }
+    for (std::size_t c = 0; c < names.size(); ++c) {
+      out.position(static_cast<std::int64_t>(f), static_cast<int>(c)) = frames[f][c];
+    }
+  }
+  return out;
+}
+
+/// compare_trajectories on frames written as nested vectors.
+TrajectoryComparison compare(const std::vector<std::string>& names,
+                             const std::vector<std::vector<Eigen::Vector3d>>& reference,
+                             const std::vector<std::vector<Eigen::Vector3d>>& model, const FrameTiming& t,
+                             const TrajectoryOptions& options = {}) {
+  return compare_trajectories(points(names, reference, t), points(names, model, t), options);
+}
+TrajectoryComparison compare(const std::vector<std::string>& names,
+                             const std::vector<std::vector<Eigen::Vector3d>>& reference,
+                             const std::vector<std::vector<Eigen::Vector3d>>& model, const FrameTiming& t,
+                             const ema::Tier& tier, const TrajectoryOptions& options = {}) {
+  return compare_trajectories(points(names, reference, t), points(names, model, t), tier, options);
+}
+
 using Frames = std::vector<std::vector<Eigen::Vector3d>>;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kTol = 1e-12; // mm; the inputs are metres, scaled by 1000
@@ -40,7 +70,7 @@ TEST(TrajectoryTest, hand_computed_rmse_median_max) {
   Frames reference, model;
   make_pair({{1.0, 2.0, 3.0, 4.0}}, reference, model);
   const TrajectoryComparison r =
-      compare_trajectories({"TTipC"}, reference, model, FrameTiming{100.0, 0.0});
+      compare({"TTipC"}, reference, model, FrameTiming{100.0, 0.0});
   ASSERT_EQ(r.per_coil.size(), 1u);
   const ErrorStats& s = r.per_coil[0];
   EXPECT_EQ(s.num_samples, 4u);
@@ -60,7 +90,7 @@ TEST(TrajectoryTest, odd_count_median_is_middle_value) {
   Frames reference, model;
   make_pair({{5.0, 1.0, 3.0}}, reference, model);
   const TrajectoryComparison r =
-      compare_trajectories({"c"}, reference, model, FrameTiming{200.0, 0.0});
+      compare({"c"}, reference, model, FrameTiming{200.0, 0.0});
   EXPECT_NEAR(r.per_coil[0].median_mm, 3.0, kTol);
   EXPECT_NEAR(r.per_coil[0].max_mm, 5.0, kTol);
   EXPECT_NEAR(r.per_coil[0].rmse_mm, std::sqrt(35.0 / 3.0), kTol);
@@ -70,7 +100,7 @@ TEST(TrajectoryTest, overall_pools_all_coils) {
   Frames reference, model;
   make_pair({{1.0, 2.0}, {3.0, 4.0}}, reference, model);
   const TrajectoryComparison r =
-      compare_trajectories({"A", "B"}, reference, model, FrameTiming{100.0, 0.0});
+      compare({"A", "B"}, reference, model, FrameTiming{100.0, 0.0});
   EXPECT_NEAR(r.per_coil[0].rmse_mm, std::sqrt(2.5), kTol);
   EXPECT_NEAR(r.per_coil[1].rmse_mm, std::sqrt(12.5), kTol);
   EXPECT_EQ(r.overall.num_samples, 4u);
@@ -92,7 +122,7 @@ TEST(TrajectoryTest, skips_and_counts_non_finite_pairs) {
   reference[2][1] = kNaNPoint;
   model[2][1] = kNaNPoint; // both sides: still one skipped pair
   const TrajectoryComparison r =
-      compare_trajectories({"A", "B"}, reference, model, FrameTiming{100.0, 0.0});
+      compare({"A", "B"}, reference, model, FrameTiming{100.0, 0.0});
   const ErrorStats& a = r.per_coil[0];
   EXPECT_EQ(a.num_samples, 2u);
   EXPECT_EQ(a.num_skipped, 2u);
@@ -114,7 +144,7 @@ TEST(TrajectoryTest, coil_without_samples_has_nan_statistics) {
   reference[0][0] = kNaNPoint;
   reference[1][0] = kNaNPoint;
   const TrajectoryComparison r =
-      compare_trajectories({"A"}, reference, model, FrameTiming{100.0, 0.0});
+      compare({"A"}, reference, model, FrameTiming{100.0, 0.0});
   EXPECT_EQ(r.per_coil[0].num_samples, 0u);
   EXPECT_EQ(r.per_coil[0].num_skipped, 2u);
   EXPECT_TRUE(std::isnan(r.per_coil[0].rmse_mm));
@@ -124,7 +154,7 @@ TEST(TrajectoryTest, coil_without_samples_has_nan_statistics) {
 
 TEST(TrajectoryTest, empty_recording_gives_empty_statistics) {
   const TrajectoryComparison r =
-      compare_trajectories({"A"}, Frames{}, Frames{}, FrameTiming{100.0, 0.0});
+      compare({"A"}, Frames{}, Frames{}, FrameTiming{100.0, 0.0});
   EXPECT_EQ(r.num_frames, 0u);
   EXPECT_EQ(r.per_coil[0].num_samples, 0u);
   EXPECT_EQ(r.per_coil[0].num_skipped, 0u);
@@ -147,7 +177,7 @@ TEST(TrajectoryTest, segments_are_half_open_intervals) {
                                   {0.3, 0.7, "b"},   // frames 3..6; 0.7 falls in the gap
                                   {0.8, 0.9, ""}});  // frame 8; 0.9 is the last end: no segment
   const TrajectoryComparison r =
-      compare_trajectories({"A"}, reference, model, FrameTiming{10.0, 0.0}, tier);
+      compare({"A"}, reference, model, FrameTiming{10.0, 0.0}, tier);
   EXPECT_EQ(r.tier, "phones");
   ASSERT_EQ(r.segments.size(), 4u);
 
@@ -188,7 +218,7 @@ TEST(TrajectoryTest, boundary_tolerance_absorbs_frame_time_rounding) {
   make_pair({{1, 2, 3, 4, 5, 6, 7, 8, 9, 10}}, reference, model);
   const ema::Tier tier = tier_of({{0.1, 0.8, "a"}, {0.8, 2.0, "b"}});
   const TrajectoryComparison r =
-      compare_trajectories({"A"}, reference, model, FrameTiming{10.0, 0.1}, tier);
+      compare({"A"}, reference, model, FrameTiming{10.0, 0.1}, tier);
   EXPECT_EQ(r.segments[0].num_frames, 7u); // frames 0..6
   EXPECT_EQ(r.segments[1].first_frame, 7u);
   EXPECT_EQ(r.segments[1].num_frames, 3u);
@@ -196,7 +226,7 @@ TEST(TrajectoryTest, boundary_tolerance_absorbs_frame_time_rounding) {
   TrajectoryOptions exact;
   exact.boundary_tolerance_s = 0.0;
   const TrajectoryComparison e =
-      compare_trajectories({"A"}, reference, model, FrameTiming{10.0, 0.1}, tier, exact);
+      compare({"A"}, reference, model, FrameTiming{10.0, 0.1}, tier, exact);
   EXPECT_EQ(e.segments[0].num_frames, 8u); // the rounded time falls before 0.8
   EXPECT_EQ(e.segments[1].first_frame, 8u);
 }
@@ -206,7 +236,7 @@ TEST(TrajectoryTest, segments_before_and_after_the_recording_get_no_frames) {
   make_pair({{1, 2, 3}}, reference, model); // frames at 1.00, 1.01, 1.02 s
   const ema::Tier tier = tier_of({{0.0, 0.5, "pre"}, {1.005, 1.015, "mid"}, {5.0, 6.0, "post"}});
   const TrajectoryComparison r =
-      compare_trajectories({"A"}, reference, model, FrameTiming{100.0, 1.0}, tier);
+      compare({"A"}, reference, model, FrameTiming{100.0, 1.0}, tier);
   EXPECT_EQ(r.segments[0].num_frames, 0u);
   EXPECT_EQ(r.segments[1].first_frame, 1u);
   EXPECT_EQ(r.segments[1].num_frames, 1u);
@@ -227,37 +257,37 @@ TEST(TrajectoryTest, rejects_bad_input_and_leaves_it_unchanged) {
   Frames short_model = model;
   short_model.pop_back();
   const Frames short_model0 = short_model;
-  EXPECT_THROW(compare_trajectories(coils, reference, short_model, ok), InputError);
+  EXPECT_THROW(compare(coils, reference, short_model, ok), InputError);
   EXPECT_EQ(short_model, short_model0);
 
   Frames ragged = model;
   ragged[1].pop_back();
   const Frames ragged0 = ragged;
-  EXPECT_THROW(compare_trajectories(coils, reference, ragged, ok), InputError);
-  EXPECT_THROW(compare_trajectories(coils, ragged, model, ok), InputError);
+  EXPECT_THROW(compare(coils, reference, ragged, ok), InputError);
+  EXPECT_THROW(compare(coils, ragged, model, ok), InputError);
   EXPECT_EQ(ragged, ragged0);
 
-  EXPECT_THROW(compare_trajectories({"A"}, reference, model, ok), InputError);
-  EXPECT_THROW(compare_trajectories({"A", "A"}, reference, model, ok), InputError);
-  EXPECT_THROW(compare_trajectories(coils, reference, model, FrameTiming{0.0, 0.0}), InputError);
-  EXPECT_THROW(compare_trajectories(coils, reference, model, FrameTiming{-100.0, 0.0}),
+  EXPECT_THROW(compare({"A"}, reference, model, ok), InputError);
+  EXPECT_THROW(compare({"A", "A"}, reference, model, ok), InputError);
+  EXPECT_THROW(compare(coils, reference, model, FrameTiming{0.0, 0.0}), InputError);
+  EXPECT_THROW(compare(coils, reference, model, FrameTiming{-100.0, 0.0}),
                InputError);
-  EXPECT_THROW(compare_trajectories(coils, reference, model, FrameTiming{nan, 0.0}), InputError);
-  EXPECT_THROW(compare_trajectories(coils, reference, model, FrameTiming{inf, 0.0}), InputError);
-  EXPECT_THROW(compare_trajectories(coils, reference, model, FrameTiming{100.0, nan}),
+  EXPECT_THROW(compare(coils, reference, model, FrameTiming{nan, 0.0}), InputError);
+  EXPECT_THROW(compare(coils, reference, model, FrameTiming{inf, 0.0}), InputError);
+  EXPECT_THROW(compare(coils, reference, model, FrameTiming{100.0, nan}),
                InputError);
   TrajectoryOptions bad_tolerance;
   bad_tolerance.boundary_tolerance_s = -1e-9;
-  EXPECT_THROW(compare_trajectories(coils, reference, model, ok, bad_tolerance), InputError);
+  EXPECT_THROW(compare(coils, reference, model, ok, bad_tolerance), InputError);
 
   ema::Tier points = tier_of({{0.01, 0.01, "p"}});
   points.is_interval = false;
   const ema::Tier points0 = points;
-  EXPECT_THROW(compare_trajectories(coils, reference, model, ok, points), InputError);
+  EXPECT_THROW(compare(coils, reference, model, ok, points), InputError);
   EXPECT_EQ(points, points0);
   const ema::Tier unsorted = tier_of({{0.5, 0.6, "b"}, {0.0, 0.1, "a"}});
   const ema::Tier unsorted0 = unsorted;
-  EXPECT_THROW(compare_trajectories(coils, reference, model, ok, unsorted), InputError);
+  EXPECT_THROW(compare(coils, reference, model, ok, unsorted), InputError);
   EXPECT_EQ(unsorted, unsorted0);
 
   EXPECT_EQ(reference, reference0);
@@ -269,14 +299,14 @@ TEST(TrajectoryTest, error_messages_name_the_problem) {
   Frames reference, model;
   make_pair({{1.0, 2.0}}, reference, model);
   try {
-    compare_trajectories({"A"}, reference, model, FrameTiming{0.0, 0.0});
+    compare({"A"}, reference, model, FrameTiming{0.0, 0.0});
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("frame rate 0"), std::string::npos) << e.what();
   }
   model[1].push_back(Eigen::Vector3d::Zero());
   try {
-    compare_trajectories({"A"}, reference, model, FrameTiming{100.0, 0.0});
+    compare({"A"}, reference, model, FrameTiming{100.0, 0.0});
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("model frame 1 has 2 coils; expected 1"),
@@ -387,6 +417,25 @@ TEST(TrajectoryTest, ik_residuals_from_solve_results) {
   twice[1].targets.push_back(target("TMidC", 0.001, true));
   EXPECT_THROW(ik_residual_stats(twice), InputError);
   EXPECT_EQ(twice[1].targets.size(), 2u);
+}
+
+} // namespace
+} // namespace artimate::compare
+
+namespace artimate::compare {
+namespace {
+
+TEST(TrajectoryTest, reference_and_model_must_hold_the_same_points_and_frames) {
+  const FrameTiming t{100.0, 0.0};
+  const std::vector<std::vector<Eigen::Vector3d>> frames(3, std::vector<Eigen::Vector3d>(2, Eigen::Vector3d::Zero()));
+  const PointTrajectories ab = points({"A", "B"}, frames, t);
+  const PointTrajectories ba = points({"B", "A"}, frames, t);
+  EXPECT_THROW(compare_trajectories(ab, ba), InputError);
+  const PointTrajectories later = points({"A", "B"}, frames, {100.0, 0.5});
+  EXPECT_THROW(compare_trajectories(ab, later), InputError);
+  const PointTrajectories faster = points({"A", "B"}, frames, {200.0, 0.0});
+  EXPECT_THROW(compare_trajectories(ab, faster), InputError);
+  EXPECT_EQ(compare_trajectories(ab, ab).overall.max_mm, 0.0);
 }
 
 } // namespace

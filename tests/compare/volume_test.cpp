@@ -16,6 +16,8 @@
 namespace artimate::compare {
 namespace {
 
+using mesh::signed_volume; // the meter lives in mesh/volume_meter.h; its tests stay beside the series
+using mesh::VolumeMeter;
 using test::unit_cube;
 
 bool same(const Eigen::MatrixX3d& a, const Eigen::MatrixX3d& b) {

@@ -11,6 +11,7 @@
 
 using namespace artimate;
 using namespace artimate::ik;
+using artimate::PointTrajectories;
 
 namespace {
 
@@ -56,6 +57,39 @@ bool same(const std::vector<std::vector<Eigen::Vector3d>>& a,
   return true;
 }
 
+// Coil trajectories as the tests write them: nodes, and positions/orientations per frame.
+struct CoilTrajectories {
+  std::vector<std::string> nodes;
+  std::vector<std::vector<Eigen::Vector3d>> positions;
+  std::vector<std::vector<Eigen::Vector3d>> orientations;
+};
+
+PointTrajectories to_points(const CoilTrajectories& c) {
+  PointTrajectories t(c.nodes, static_cast<std::int64_t>(c.positions.size()), 100.0, 0.0,
+                      !c.orientations.empty());
+  for (std::size_t f = 0; f < c.positions.size(); ++f) {
+    for (std::size_t k = 0; k < c.nodes.size(); ++k) {
+      t.position(static_cast<std::int64_t>(f), static_cast<int>(k)) = c.positions[f][k];
+      if (!c.orientations.empty()) {
+        t.axis(static_cast<std::int64_t>(f), static_cast<int>(k)) = c.orientations[f][k];
+      }
+    }
+  }
+  return t;
+}
+
+// The frame's targets that are present, in point order (as the IK sees them).
+std::vector<Target> frame(const CoilTargets& t, std::size_t f) {
+  std::vector<Target> out;
+  for (int k = 0; k < t.targets.num_points(); ++k) {
+    if (t.targets.is_valid(static_cast<std::int64_t>(f), k)) {
+      out.push_back({t.targets.names()[static_cast<std::size_t>(k)],
+                     t.targets.position(static_cast<std::int64_t>(f), k), t.weight});
+    }
+  }
+  return out;
+}
+
 const Target* find(const std::vector<Target>& frame, const std::string& node) {
   for (const Target& t : frame) {
     if (t.node == node) {
@@ -74,18 +108,18 @@ TEST(TargetsTest, coil_displacement_moves_the_seed) {
   const Eigen::Vector3d a0(0.1, 0.2, 0.3), b0(0.12, 0.2, 0.31);
   const Eigen::Vector3d da(0.001, -0.002, 0.003), db(-0.004, 0.0, 0.0005);
   coils.positions = {{a0, b0}, {a0 + da, b0 + db}, {a0 + 2 * da, b0}};
-  const CoilTargets t = targets_from_coils(coils, seeds());
-  ASSERT_EQ(t.frames.size(), 3u);
+  const CoilTargets t = targets_from_coils(to_points(coils), seeds());
+  ASSERT_EQ(static_cast<std::size_t>(t.targets.num_frames()), 3u);
   EXPECT_FALSE(t.has_jaw);
   EXPECT_FALSE(t.layout_fit.has_value());
   EXPECT_EQ(t.reference_rotation, Eigen::Matrix3d::Identity());
-  ASSERT_EQ(t.frames[1].size(), 2u);
-  EXPECT_EQ(t.frames[1][0].node, "TTipC");
-  EXPECT_LT((t.frames[0][0].position - seed("TTipC")).norm(), 1e-15);
-  EXPECT_LT((t.frames[1][0].position - (seed("TTipC") + da)).norm(), 1e-15);
-  EXPECT_LT((t.frames[1][1].position - (seed("TMidC") + db)).norm(), 1e-15);
-  EXPECT_LT((t.frames[2][0].position - (seed("TTipC") + 2 * da)).norm(), 1e-15);
-  EXPECT_EQ(t.frames[2][1].weight, 1.0);
+  ASSERT_EQ(frame(t, 1).size(), 2u);
+  EXPECT_EQ(frame(t, 1)[0].node, "TTipC");
+  EXPECT_LT((frame(t, 0)[0].position - seed("TTipC")).norm(), 1e-15);
+  EXPECT_LT((frame(t, 1)[0].position - (seed("TTipC") + da)).norm(), 1e-15);
+  EXPECT_LT((frame(t, 1)[1].position - (seed("TMidC") + db)).norm(), 1e-15);
+  EXPECT_LT((frame(t, 2)[0].position - (seed("TTipC") + 2 * da)).norm(), 1e-15);
+  EXPECT_EQ(frame(t, 2)[1].weight, 1.0);
   EXPECT_EQ(t.missing_samples, 0);
   EXPECT_EQ(t.jaw[1].translation, Eigen::Vector3d::Zero());
 }
@@ -99,16 +133,16 @@ TEST(TargetsTest, reference_is_mean_of_first_valid_samples) {
                      {Eigen::Vector3d(0.100, 0, 0)}};
   TargetOptions o;
   o.reference_frames = 3; // samples of frames 1, 3, 4: mean x = 3 mm
-  const CoilTargets t = targets_from_coils(coils, seeds(), o);
+  const CoilTargets t = targets_from_coils(to_points(coils), seeds(), o);
   EXPECT_NEAR(t.reference[0].x(), 0.003, 1e-15);
-  ASSERT_EQ(t.frames[5].size(), 1u);
-  EXPECT_NEAR(t.frames[5][0].position.x(), seed("TTipC").x() + 0.097, 1e-15);
+  ASSERT_EQ(frame(t, 5).size(), 1u);
+  EXPECT_NEAR(frame(t, 5)[0].position.x(), seed("TTipC").x() + 0.097, 1e-15);
   // Default: the first valid sample (frame 1, since frame 0 is missing).
-  const CoilTargets d = targets_from_coils(coils, seeds());
+  const CoilTargets d = targets_from_coils(to_points(coils), seeds());
   EXPECT_NEAR(d.reference[0].x(), 0.001, 1e-15);
   o.reference_frames = 1;
   o.reference_frame = 3;
-  EXPECT_NEAR(targets_from_coils(coils, seeds(), o).reference[0].x(), 0.003, 1e-15);
+  EXPECT_NEAR(targets_from_coils(to_points(coils), seeds(), o).reference[0].x(), 0.003, 1e-15);
 }
 
 TEST(TargetsTest, layout_fit_carries_displacements_into_model_frame) {
@@ -128,7 +162,7 @@ TEST(TargetsTest, layout_fit_carries_displacements_into_model_frame) {
   coils.positions = {rest, moved};
   TargetOptions o;
   o.fit_layout = true;
-  const CoilTargets t = targets_from_coils(coils, seeds(), o);
+  const CoilTargets t = targets_from_coils(to_points(coils), seeds(), o);
   ASSERT_TRUE(t.layout_fit.has_value());
   EXPECT_LT(t.layout_fit->rms, 1e-12);
   EXPECT_LT(t.layout_fit->max, 1e-12);
@@ -137,18 +171,18 @@ TEST(TargetsTest, layout_fit_carries_displacements_into_model_frame) {
     EXPECT_LT(res, 1e-12);
   }
   EXPECT_LT((t.reference_rotation - r.transpose()).norm(), 1e-12);
-  EXPECT_LT((find(t.frames[1], "TTipC")->position - (seed("TTipC") + move_model)).norm(), 1e-12);
-  EXPECT_LT((find(t.frames[1], "TMidL")->position - seed("TMidL")).norm(), 1e-12);
+  EXPECT_LT((find(frame(t, 1), "TTipC")->position - (seed("TTipC") + move_model)).norm(), 1e-12);
+  EXPECT_LT((find(frame(t, 1), "TMidL")->position - seed("TMidL")).norm(), 1e-12);
   // Without the fit, the displacement stays in device axes.
-  const CoilTargets raw = targets_from_coils(coils, seeds());
-  EXPECT_LT((find(raw.frames[1], "TTipC")->position - (seed("TTipC") + r * move_model)).norm(),
+  const CoilTargets raw = targets_from_coils(to_points(coils), seeds());
+  EXPECT_LT((find(frame(raw, 1), "TTipC")->position - (seed("TTipC") + r * move_model)).norm(),
             1e-12);
 
   // A layout that is not rigidly the seeds: moving one of five coils by 2 mm leaves a
   // non-zero rms, and the least-squares fit spreads the error (largest residual < 2 mm).
   CoilTrajectories bent = coils;
   bent.positions[0][4] += Eigen::Vector3d(0.0, 0.0, 0.002);
-  const CoilTargets b = targets_from_coils(bent, seeds(), o);
+  const CoilTargets b = targets_from_coils(to_points(bent), seeds(), o);
   EXPECT_GT(b.layout_fit->rms, 1e-4);
   EXPECT_LT(b.layout_fit->max, 0.002);
 }
@@ -158,12 +192,12 @@ TEST(TargetsTest, missing_samples_give_no_target_and_are_counted) {
   coils.nodes = {"TTipC", "TMidC", "TBackC"};
   const Eigen::Vector3d p(0.01, 0.02, 0.03), nan(0, kNaN, 0);
   coils.positions = {{p, p, nan}, {nan, p, nan}, {nan, nan, nan}, {p, p, nan}};
-  const CoilTargets t = targets_from_coils(coils, seeds());
-  EXPECT_EQ(t.frames[0].size(), 2u);
-  EXPECT_EQ(t.frames[1].size(), 1u);
-  EXPECT_EQ(t.frames[1][0].node, "TMidC");
-  EXPECT_TRUE(t.frames[2].empty());
-  EXPECT_EQ(t.frames[3].size(), 2u);
+  const CoilTargets t = targets_from_coils(to_points(coils), seeds());
+  EXPECT_EQ(frame(t, 0).size(), 2u);
+  EXPECT_EQ(frame(t, 1).size(), 1u);
+  EXPECT_EQ(frame(t, 1)[0].node, "TMidC");
+  EXPECT_TRUE(frame(t, 2).empty());
+  EXPECT_EQ(frame(t, 3).size(), 2u);
   EXPECT_EQ(t.missing_per_coil, (std::vector<std::int64_t>{2, 1, 4}));
   EXPECT_EQ(t.missing_samples, 7);
   EXPECT_FALSE(t.reference[2].allFinite()); // never valid: no reference
@@ -175,10 +209,12 @@ TEST(TargetsTest, jaw_coil_translates_the_jaw) {
   const Eigen::Vector3d tip(0.0, 0.0, 0.0), jaw(0.01, 0.0, -0.02), d(0.0005, 0.0, -0.004);
   coils.positions = {{tip, jaw}, {tip, jaw + d}, {tip, Eigen::Vector3d::Constant(kNaN)},
                      {tip, jaw + 2 * d}};
-  const CoilTargets t = targets_from_coils(coils, seeds());
+  TargetOptions o;
+  o.jaw_node = "Jaw";
+  const CoilTargets t = targets_from_coils(to_points(coils), seeds(), o);
   EXPECT_TRUE(t.has_jaw);
   ASSERT_EQ(t.jaw.size(), 4u);
-  EXPECT_EQ(t.frames[1].size(), 1u); // the jaw coil is not an IK target
+  EXPECT_EQ(frame(t, 1).size(), 1u); // the jaw coil is not an IK target
   EXPECT_EQ(t.jaw[0].rotation, Eigen::Matrix3d::Identity());
   EXPECT_LT((t.jaw[1].translation - d).norm(), 1e-15);
   EXPECT_EQ(t.jaw[1].rotation, Eigen::Matrix3d::Identity());
@@ -201,8 +237,9 @@ TEST(TargetsTest, jaw_hinge_from_coil_orientation) {
   coils.orientations = {{axis0, Eigen::Vector3d::Constant(kNaN)},
                         {rot * axis0, Eigen::Vector3d::Constant(kNaN)}};
   TargetOptions o;
+  o.jaw_node = "Jaw";
   o.jaw_model = JawModel::hinge;
-  const CoilTargets t = targets_from_coils(coils, seeds(), o);
+  const CoilTargets t = targets_from_coils(to_points(coils), seeds(), o);
   EXPECT_LT((t.jaw[1].rotation - rot).norm(), 1e-12);
   // The whole mandible moves as the hinge rotation would move it.
   for (const Eigen::Vector3d& p : {jaw0, Eigen::Vector3d(-0.05, 0.03, -0.03)}) {
@@ -212,11 +249,11 @@ TEST(TargetsTest, jaw_hinge_from_coil_orientation) {
   // No orientations: InputError.
   CoilTrajectories no_orientation = coils;
   no_orientation.orientations.clear();
-  EXPECT_THROW(targets_from_coils(no_orientation, seeds(), o), InputError);
+  EXPECT_THROW(targets_from_coils(to_points(no_orientation), seeds(), o), InputError);
   // Coil axis along the hinge: the angle is unobservable.
   CoilTrajectories parallel = coils;
   parallel.orientations[0][0] = parallel.orientations[1][0] = Eigen::Vector3d::UnitY();
-  EXPECT_THROW(targets_from_coils(parallel, seeds(), o), InputError);
+  EXPECT_THROW(targets_from_coils(to_points(parallel), seeds(), o), InputError);
 }
 
 TEST(TargetsTest, coil_targets_drive_the_solver) {
@@ -255,13 +292,13 @@ TEST(TargetsTest, coil_targets_drive_the_solver) {
   coils.positions[7][3] = Eigen::Vector3d::Constant(kNaN);
   TargetOptions o;
   o.fit_layout = true;
-  const CoilTargets t = targets_from_coils(coils, seeds(), o);
+  const CoilTargets t = targets_from_coils(to_points(coils), seeds(), o);
   EXPECT_LT(t.layout_fit->rms, 1e-12);
   EXPECT_EQ(t.missing_samples, 1);
   Solver solver(arm);
-  for (std::size_t f = 0; f < t.frames.size(); ++f) {
-    EXPECT_EQ(t.frames[f].size(), f == 7 ? 7u : 8u);
-    const SolveResult res = solver.solve(t.frames[f], t.jaw[f]);
+  for (std::size_t f = 0; f < static_cast<std::size_t>(t.targets.num_frames()); ++f) {
+    EXPECT_EQ(frame(t, f).size(), f == 7 ? 7u : 8u);
+    const SolveResult res = solver.solve(frame(t, f), t.jaw[f]);
     for (std::size_t k = 0; k < res.targets.size(); ++k) {
       EXPECT_TRUE(res.targets[k].reached) << f << " " << res.targets[k].node;
     }
@@ -284,7 +321,7 @@ TEST(TargetsTest, rejects_bad_input_and_leaves_it_unchanged) {
     const CoilTrajectories c_copy = c;
     const auto s_copy = s;
     try {
-      targets_from_coils(c, s, o);
+      targets_from_coils(to_points(c), s, o);
       ADD_FAILURE() << "no InputError for " << fragment;
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
@@ -302,12 +339,15 @@ TEST(TargetsTest, rejects_bad_input_and_leaves_it_unchanged) {
   auto nan_seeds = seeds();
   nan_seeds[3].position.z() = kNaN; // TTipC
   expect_rejected(coils, nan_seeds, {}, "not finite");
-  CoilTrajectories ragged = coils;
-  ragged.positions[1].pop_back();
-  expect_rejected(ragged, seeds(), {}, "frame 1");
-  CoilTrajectories twice = coils;
+  CoilTrajectories twice = coils; // one point per node: PointTrajectories refuses repeats
   twice.nodes[2] = "TTipC";
-  expect_rejected(twice, seeds(), {}, "already");
+  expect_rejected(twice, seeds(), {}, "twice");
+  TargetOptions no_jaw;
+  no_jaw.jaw_node = "Jaw";
+  expect_rejected(coils, seeds(), no_jaw, "jaw node \"Jaw\" has no coil");
+  TargetOptions fast;
+  fast.smooth_hz = 50.0; // the test rate is 100 Hz: not below Nyquist
+  expect_rejected(coils, seeds(), fast, "smooth_hz");
   CoilTrajectories empty = coils;
   empty.positions.clear();
   expect_rejected(empty, seeds(), {}, "no frames");

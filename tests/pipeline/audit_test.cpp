@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "pipeline/compile.h"
 #include "mesh/io.h"
 #include "mesh/measures.h"
 #include "rig/weights.h"
@@ -34,11 +35,12 @@ namespace fs = std::filesystem;
 constexpr double kPi = 3.14159265358979323846;
 
 /// The two-bone tube of rig_helpers.h, bone 1 twisting from 0 to `max_angle` over 20 frames.
-pipeline::AuditInput twisting_tube(double max_angle = kPi / 2, int frames = 20) {
+pipeline::Bundle twisting_tube(double max_angle = kPi / 2, int frames = 20) {
   const test::TubeRig t = test::two_bone_tube();
-  pipeline::AuditInput in;
-  in.source = "tube.toml";
+  pipeline::Bundle in;
+  in.dir = "tube.toml"; // what messages name the bundle by
   in.name = "tube";
+  in.bindings = {pipeline::PartBinding::skinned};
   in.model.name = "tube";
   in.model.parts.push_back(t.mesh);
   in.model.parts.back().name = "tongue";
@@ -54,8 +56,8 @@ pipeline::AuditInput twisting_tube(double max_angle = kPi / 2, int frames = 20) 
     in.model.animation.frames.push_back(p);
   }
   in.tongue_part = 0;
-  in.anchors.resize(1, 3);
-  in.anchors.row(0) = Eigen::RowVector3d(0.055, 0, 0.005);
+  in.virtual_coil_binding.rest.resize(1, 3);
+  in.virtual_coil_binding.rest.row(0) = Eigen::RowVector3d(0.055, 0, 0.005);
   return in;
 }
 
@@ -74,33 +76,46 @@ vtkSmartPointer<vtkUnstructuredGrid> read_vtu(const fs::path& file) {
   return reader->GetOutput();
 }
 
-TEST(AuditPipelineTest, parses_frame_lists) {
-  using V = std::vector<std::size_t>;
-  EXPECT_EQ(pipeline::parse_frame_list("", 3), (V{0, 1, 2}));
-  EXPECT_EQ(pipeline::parse_frame_list("all", 2), (V{0, 1}));
-  EXPECT_EQ(pipeline::parse_frame_list("5, 0-2 ,10-20:5,1", 30), (V{5, 0, 1, 2, 10, 15, 20}));
+TEST(AuditPipelineTest, frame_selections_resolve_against_the_frame_count) {
+  using V = std::vector<std::int64_t>;
+  using pipeline::FrameSelection;
+  EXPECT_EQ(FrameSelection::every_frame().resolve(3), (V{0, 1, 2}));
+  FrameSelection s;
+  s.all = false;
+  s.ranges = {{5, 5, 1}, {0, 2, 1}, {10, 20, 5}, {1, 1, 1}};
+  EXPECT_EQ(s.resolve(30), (V{5, 0, 1, 2, 10, 15, 20}));
+  EXPECT_EQ(FrameSelection::of({3, 1, 3}).resolve(5), (V{3, 1}));
+  FrameSelection far;
+  far.what = "--frames";
+  far.all = false;
+  far.ranges = {{0, 100, 1}};
   try {
-    pipeline::parse_frame_list("0-100", 50, "--frames");
+    far.resolve(50);
     FAIL() << "no throw";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("--frames: frame 100 is out of range (the animation has 50 frames, 0..49)"),
               std::string::npos)
         << e.what();
   }
-  EXPECT_THROW(pipeline::parse_frame_list("x", 5), InputError);
-  EXPECT_THROW(pipeline::parse_frame_list("3-1", 5), InputError);
-  EXPECT_THROW(pipeline::parse_frame_list("0-4:0", 5), InputError);
-  EXPECT_THROW(pipeline::parse_frame_list("1,,2", 5), InputError);
-  EXPECT_THROW(pipeline::parse_frame_list("-1", 5), InputError);
-  EXPECT_THROW(pipeline::parse_frame_list("2:2", 5), InputError);
+  FrameSelection back;
+  back.all = false;
+  back.ranges = {{3, 1, 1}};
+  EXPECT_THROW(back.resolve(5), InputError);
+  FrameSelection zero;
+  zero.all = false;
+  zero.ranges = {{0, 4, 0}};
+  EXPECT_THROW(zero.resolve(5), InputError);
+  EXPECT_THROW(FrameSelection::of({-1}).resolve(5), InputError);
+  EXPECT_THROW(FrameSelection::every_frame().resolve(0), InputError);
 }
 
 TEST(AuditPipelineTest, writes_report_csv_and_vtk_read_back_by_vtk) {
   test::ScratchDir dir;
-  const pipeline::AuditInput in = twisting_tube();
+  const pipeline::Bundle in = twisting_tube();
   pipeline::AuditJobOptions o = options_for(dir / "audit");
-  o.modes = "lbs-vp,dqs-vp";
-  o.vtk_frames = "0,10,19";
+  o.modes = compare::parse_modes("lbs-vp,dqs-vp");
+  o.vtk.mode = pipeline::VtkFrameChoice::Mode::listed;
+  o.vtk.frames = pipeline::FrameSelection::of({0, 10, 19});
   const pipeline::AuditJobResult r = pipeline::audit(in, o);
   for (const char* f : {"report.json", "frames.csv", "vtk/lbs-vp.pvd", "vtk/lbs-vp/frame_000000.vtu",
                         "vtk/lbs-vp/frame_000010.vtu", "vtk/lbs-vp/frame_000019.vtu", "vtk/worst_lbs-vp.vtu"}) {
@@ -172,23 +187,28 @@ TEST(AuditPipelineTest, writes_report_csv_and_vtk_read_back_by_vtk) {
 TEST(AuditPipelineTest, bad_input_is_one_clear_error_and_writes_nothing) {
   test::ScratchDir dir;
   const fs::path out = dir / "audit";
-  pipeline::AuditInput in = twisting_tube();
+  pipeline::Bundle in = twisting_tube();
   // Frames out of range.
   pipeline::AuditJobOptions o = options_for(out);
-  o.frames = "0-25";
+  o.frames.all = false;
+  o.frames.ranges = {{0, 25, 1}};
   EXPECT_THROW(pipeline::audit(in, o), InputError);
   EXPECT_FALSE(fs::exists(out));
-  // Unknown mode, VTK frame not audited.
+  // Unknown mode, VTK frame or mode not audited.
+  EXPECT_THROW(compare::parse_modes("lbs,wobbly"), InputError);
   o = options_for(out);
-  o.modes = "lbs,wobbly";
+  o.frames.all = false;
+  o.frames.ranges = {{0, 5, 1}};
+  o.vtk.mode = pipeline::VtkFrameChoice::Mode::listed;
+  o.vtk.frames = pipeline::FrameSelection::of({7});
   EXPECT_THROW(pipeline::audit(in, o), InputError);
   o = options_for(out);
-  o.frames = "0-5";
-  o.vtk_frames = "7";
+  o.modes = compare::parse_modes("lbs-vp");
+  o.vtk_modes = compare::parse_modes("dqs-vp");
   EXPECT_THROW(pipeline::audit(in, o), InputError);
   EXPECT_FALSE(fs::exists(out));
   // A model that does not match its weights.
-  pipeline::AuditInput mismatched = in;
+  pipeline::Bundle mismatched = in;
   mismatched.model.weights[0]->vertices.pop_back();
   try {
     pipeline::audit(mismatched, options_for(out));
@@ -198,7 +218,7 @@ TEST(AuditPipelineTest, bad_input_is_one_clear_error_and_writes_nothing) {
   }
   EXPECT_FALSE(fs::exists(out));
   // An open tongue: not closed, named.
-  pipeline::AuditInput open = in;
+  pipeline::Bundle open = in;
   open.model.parts[0].faces.conservativeResize(open.model.parts[0].num_faces() - 3, 3);
   try {
     pipeline::audit(open, options_for(out));
@@ -210,7 +230,7 @@ TEST(AuditPipelineTest, bad_input_is_one_clear_error_and_writes_nothing) {
   }
   EXPECT_FALSE(fs::exists(out));
   // A self-intersecting tongue: the faces are named.
-  pipeline::AuditInput crossing = in;
+  pipeline::Bundle crossing = in;
   mesh::SurfaceMesh& m = crossing.model.parts[0];
   // One vertex pushed through the axis and out of the opposite wall.
   m.vertices(50, 1) *= -1.5;
@@ -229,13 +249,13 @@ TEST(AuditPipelineTest, bad_input_is_one_clear_error_and_writes_nothing) {
   EXPECT_EQ(read_file(out / "keep.txt"), "old");
   pipeline::AuditJobOptions replace = options_for(out);
   replace.replace = true;
-  replace.vtk_frames = "none";
+  replace.vtk.mode = pipeline::VtkFrameChoice::Mode::none;
   pipeline::audit(in, replace);
   EXPECT_FALSE(fs::exists(out / "keep.txt"));
   EXPECT_TRUE(fs::exists(out / "report.json"));
   EXPECT_FALSE(fs::exists(out / "vtk"));
   // The input is unchanged by all of this.
-  const pipeline::AuditInput fresh = twisting_tube();
+  const pipeline::Bundle fresh = twisting_tube();
   EXPECT_EQ(in.model.parts[0].vertices, fresh.model.parts[0].vertices);
 }
 
@@ -243,15 +263,16 @@ TEST(AuditPipelineTest, audits_a_bundle_of_the_embedded_default) {
   test::ScratchDir dir;
   pipeline::compile_default(dir / "out");
   const fs::path bundle = dir / "out" / "default";
-  const pipeline::AuditInput in = pipeline::load_audit_input(bundle);
+  const pipeline::Bundle in = pipeline::load_bundle_or_config(bundle);
   ASSERT_GE(in.tongue_part, 0);
-  EXPECT_EQ(in.model.parts[static_cast<std::size_t>(in.tongue_part)].name, "tongue");
-  EXPECT_GT(in.anchors.rows(), 0);
+  EXPECT_EQ(in.tongue().name, "tongue");
+  EXPECT_GT(in.virtual_coil_binding.rest.rows(), 0);
   pipeline::AuditJobOptions o = options_for(dir / "audit");
   o.tetrahedralize = {};
-  o.frames = "0-500:25";
-  o.vtk_frames = "none";
-  o.modes = "lbs-vp,dqs-vp,corrected";
+  o.frames.all = false;
+  o.frames.ranges = {{0, 500, 25}};
+  o.vtk.mode = pipeline::VtkFrameChoice::Mode::none;
+  o.modes = compare::parse_modes("lbs-vp,dqs-vp,corrected");
   const pipeline::AuditJobResult r = pipeline::audit(bundle, o);
   ASSERT_EQ(r.audit.modes.size(), 3u);
   EXPECT_EQ(r.audit.frames.size(), 21u);
@@ -264,10 +285,10 @@ TEST(AuditPipelineTest, audits_a_bundle_of_the_embedded_default) {
   EXPECT_LT(r.audit.modes[2].max_abs_change, 1e-9);
   // The same bundle with its frames out of range: one clear error.
   o.out_dir = dir / "audit2";
-  o.frames = "0-100000";
+  o.frames.ranges = {{0, 100000, 1}};
   EXPECT_THROW(pipeline::audit(bundle, o), InputError);
   EXPECT_FALSE(fs::exists(dir / "audit2"));
-  EXPECT_THROW(pipeline::load_audit_input(dir / "no-such-bundle"), IoError);
+  EXPECT_THROW(pipeline::load_bundle_or_config(dir / "no-such-bundle"), IoError);
 }
 
 TEST(AuditPipelineTest, artisynth_tongue) {
@@ -283,9 +304,10 @@ TEST(AuditPipelineTest, artisynth_tongue) {
   for (int i = 0; i < 4; ++i) {
     pts.push_back(Eigen::Vector3d(c.x() + len * (0.35 - 0.7 * i / 3.0), c.y(), c.z()));
   }
-  pipeline::AuditInput in;
-  in.source = "badintongue.obj";
+  pipeline::Bundle in;
+  in.dir = "badintongue.obj";
   in.name = "artisynth";
+  in.bindings = {pipeline::PartBinding::skinned};
   in.model.parts.push_back(tongue);
   in.model.armature = test::chain_armature(pts);
   in.model.weights.push_back(rig::bone_heat_weights(tongue, in.model.armature).weights);

@@ -8,7 +8,7 @@
 #include "core/file_io.h"
 #include "ema/read.h"
 #include "ema/segmentation.h"
-#include "pipeline/bundle_read.h"
+#include "pipeline/bundle.h"
 #include "pipeline/compile.h"
 #include "rig/gltf_read.h"
 #include "rig/skinning.h"
@@ -70,83 +70,105 @@ void edit_manifest(const fs::path& b, const std::function<void(json&)>& edit) {
 }
 
 TEST_F(BundleReadTest, loads_the_compiled_default_consistently) {
-  const pipeline::LoadedBundle b = pipeline::load_bundle(bundle_);
+  const pipeline::Bundle b = pipeline::load_bundle(bundle_);
   const json manifest = json::parse(read_file(bundle_ / "manifest.json"));
   EXPECT_EQ(b.dir, bundle_);
-  EXPECT_EQ(b.manifest, manifest);
   EXPECT_EQ(b.name, "default");
-  EXPECT_EQ(b.frame_rate_hz, manifest["frame_rate_hz"].get<double>());
-  EXPECT_EQ(b.num_frames, manifest["num_frames"].get<std::int64_t>());
-  EXPECT_GT(b.num_frames, 10);
+  EXPECT_FALSE(b.production.has_value());
+  EXPECT_EQ(b.frame_rate_hz(), manifest["frame_rate_hz"].get<double>());
+  EXPECT_EQ(b.num_frames(), manifest["num_frames"].get<std::int64_t>());
+  EXPECT_GT(b.num_frames(), 10);
+  EXPECT_EQ(b.files, manifest["files"].get<std::vector<std::string>>());
 
-  // The model is model.glb as the glTF reader gives it.
+  // The model is model.glb as the glTF reader gives it; the manifest names the tongue.
   const rig::SkinnedModel glb = rig::read_gltf(bundle_ / "model.glb");
   ASSERT_EQ(b.model.parts.size(), 5u);
   const char* names[] = {"tongue", "mandible", "lower_teeth", "maxilla", "upper_teeth"};
   const bool skinned[] = {true, true, true, false, false};
+  const pipeline::PartBinding bindings[] = {pipeline::PartBinding::skinned, pipeline::PartBinding::jaw,
+                                            pipeline::PartBinding::jaw, pipeline::PartBinding::fixed,
+                                            pipeline::PartBinding::fixed};
   for (std::size_t p = 0; p < 5; ++p) {
     EXPECT_EQ(b.model.parts[p].name, names[p]);
     EXPECT_EQ(b.model.weights[p].has_value(), skinned[p]) << names[p];
     EXPECT_EQ(b.model.parts[p].vertices, glb.parts[p].vertices);
+    EXPECT_EQ(b.bindings[p], bindings[p]) << names[p];
   }
+  EXPECT_EQ(b.tongue_part, 0);
   EXPECT_EQ(b.model.armature.bones.size(), 7u); // 8 nodes, rooted at TRoot
   EXPECT_EQ(b.model.armature.root_node, "TRoot");
-  EXPECT_EQ(static_cast<std::int64_t>(b.model.animation.frames.size()), b.num_frames);
+  // The virtual coils' seeds come from the manifest: the tongue coils and the fixed TRoot.
+  EXPECT_EQ(b.virtual_coil_binding.rest.rows(), 8);
 
-  // Validation recordings: one channel per coil of the manifest (tongue and jaw), one
+  // Validation trajectories: one point per coil of the manifest (tongue, fixed and jaw), one
   // sample per frame, the same as reading the files directly.
-  ASSERT_TRUE(b.coils && b.targets && b.virtual_coils);
   std::size_t moving = 0;
   for (const json& c : manifest["coils"]) {
     moving += c["role"] != "reference" ? 1 : 0;
   }
-  for (const ema::Recording* r : {&*b.coils, &*b.targets, &*b.virtual_coils}) {
-    EXPECT_EQ(static_cast<std::size_t>(r->num_channels()), moving);
-    EXPECT_EQ(r->num_frames(), b.num_frames);
-    EXPECT_NEAR(r->sample_rate_hz(), b.frame_rate_hz, 1e-9);
+  for (const PointTrajectories* t : {&b.coils, &b.targets, &b.virtual_coils}) {
+    EXPECT_EQ(static_cast<std::size_t>(t->num_points()), moving);
+    EXPECT_EQ(t->num_frames(), b.num_frames());
+    EXPECT_NEAR(t->rate_hz(), b.frame_rate_hz(), 1e-9);
   }
   const ema::Recording direct = ema::read_recording(bundle_ / "validation" / "virtual_coils.pos");
-  EXPECT_EQ(b.virtual_coils->channel_names(), direct.channel_names());
-  EXPECT_EQ(b.virtual_coils->position(b.num_frames - 1, 0), direct.position(b.num_frames - 1, 0));
+  EXPECT_EQ(b.virtual_coils.names(), direct.channel_names());
+  EXPECT_EQ(Eigen::Vector3d(b.virtual_coils.position(b.num_frames() - 1, 0)), direct.position(b.num_frames() - 1, 0));
 
   // The virtual coil of the tongue tip follows the skinned tongue: at the last frame it is
   // within a few millimetres of the nearest skinned tongue vertex.
-  const int tip = b.virtual_coils->find_channel("TTipC");
+  const int tip = b.virtual_coils.find("TTipC");
   ASSERT_GE(tip, 0);
-  const Eigen::MatrixX3d posed =
-      rig::skin_vertices(b.model.parts[0].vertices, *b.model.weights[0], b.model.armature,
-                         b.model.animation.frames.back());
-  const Eigen::Vector3d vc = b.virtual_coils->position(b.num_frames - 1, tip);
+  const Eigen::MatrixX3d posed = rig::skin_vertices(b.model.parts[0].vertices, *b.model.weights[0],
+                                                    b.model.armature, b.model.animation.frames.back());
+  const Eigen::Vector3d vc = b.virtual_coils.position(b.num_frames() - 1, tip);
   EXPECT_LT((posed.rowwise() - vc.transpose()).rowwise().norm().minCoeff(), 0.003);
 
   ASSERT_TRUE(b.segmentation.has_value());
   EXPECT_EQ(*b.segmentation, ema::read_segmentation(bundle_ / "segmentation.lab"));
-  ASSERT_TRUE(b.report.has_value());
-  EXPECT_EQ((*b.report)["frames"].get<std::int64_t>(), b.num_frames);
-  EXPECT_EQ(b.audio.has_value(), fs::exists(bundle_ / "audio.wav"));
-  EXPECT_FALSE(b.vtk_series.has_value());
+  EXPECT_EQ(!b.audio.empty(), fs::exists(bundle_ / "audio.wav"));
 }
 
-TEST_F(BundleReadTest, optional_files_may_be_absent_and_the_first_pvd_is_found) {
+TEST_F(BundleReadTest, optional_files_may_be_absent) {
   test::ScratchDir dir;
   const fs::path b = copy(dir);
   fs::remove(b / "segmentation.lab");
   fs::remove_all(b / "validation");
   fs::remove(b / "audio.wav");
-  fs::create_directory(b / "vtk");
-  write_file_atomic(b / "vtk" / "tongue.pvd", "<VTKFile/>");
-  write_file_atomic(b / "vtk" / "audit.pvd", "<VTKFile/>");
-  write_file_atomic(b / "vtk" / "frame_0000.vtp", "");
-  const pipeline::LoadedBundle l = pipeline::load_bundle(b);
-  EXPECT_FALSE(l.segmentation || l.coils || l.targets || l.virtual_coils || l.report || l.audio);
-  ASSERT_TRUE(l.vtk_series.has_value());
-  EXPECT_EQ(*l.vtk_series, b / "vtk" / "audit.pvd");
+  const pipeline::Bundle l = pipeline::load_bundle(b);
+  EXPECT_FALSE(l.segmentation.has_value());
+  EXPECT_EQ(l.coils.num_points() + l.targets.num_points() + l.virtual_coils.num_points(), 0);
+  EXPECT_TRUE(l.audio.empty());
 
   pipeline::LoadBundleOptions o;
   o.read_validation = false;
   o.read_segmentation = false;
-  const pipeline::LoadedBundle m = pipeline::load_bundle(bundle_, o);
-  EXPECT_FALSE(m.segmentation || m.coils || m.targets || m.virtual_coils || m.report);
+  const pipeline::Bundle m = pipeline::load_bundle(bundle_, o);
+  EXPECT_FALSE(m.segmentation.has_value());
+  EXPECT_EQ(m.virtual_coils.num_points(), 0);
+}
+
+TEST_F(BundleReadTest, a_version_1_manifest_derives_the_tongue_frame_and_seeds_as_compile_does) {
+  test::ScratchDir dir;
+  const fs::path b = copy(dir);
+  const pipeline::Bundle v2 = pipeline::load_bundle(b);
+  edit_manifest(b, [](json& m) {
+    m["format_version"] = 1;
+    m.erase("tongue");
+    for (json& c : m["coils"]) {
+      c.erase("seed_m");
+    }
+    for (json& p : m["parts"]) {
+      p.erase("tongue");
+    }
+  });
+  const pipeline::Bundle v1 = pipeline::load_bundle(b);
+  EXPECT_EQ(v1.tongue_part, 0); // the part with binding "skinned"
+  // Fitted the same way (to model.glb's float32 tongue, so not to the last bit).
+  EXPECT_LT((v1.tongue_frame.plane.normal - v2.tongue_frame.plane.normal).norm(), 1e-6);
+  EXPECT_LT((v1.tongue_frame.long_axis - v2.tongue_frame.long_axis).norm(), 1e-6);
+  // Without recorded seeds: the moving bones' tails (the tongue coils, not the fixed TRoot).
+  EXPECT_EQ(v1.virtual_coil_binding.rest.rows(), 7);
 }
 
 TEST_F(BundleReadTest, bad_manifests_are_format_errors_naming_it) {
@@ -156,7 +178,9 @@ TEST_F(BundleReadTest, bad_manifests_are_format_errors_naming_it) {
   };
   const std::vector<Case> cases = {
       {[](json& m) { m["format"] = "other"; }, "\"format\" is \"other\", expected \"artimate-bundle\""},
-      {[](json& m) { m["format_version"] = 2; }, "\"format_version\" is 2, this reader knows version 1"},
+      {[](json& m) { m["format_version"] = 3; }, "\"format_version\" is 3, this reader knows versions 1 and 2"},
+      {[](json& m) { m["coils"][0]["role"] = "lip"; }, "coil role \"lip\""},
+      {[](json& m) { m["tongue"]["long_axis"] = {1, 0}; }, "tongue.long_axis"},
       {[](json& m) { m["units"]["length"] = "mm"; }, "\"units\".\"length\" is \"mm\", expected \"m\""},
       {[](json& m) { m.erase("units"); }, "no \"units\""},
       {[](json& m) { m["frame_rate_hz"] = -5; }, "\"frame_rate_hz\" is -5, expected a number > 0"},

@@ -48,9 +48,9 @@ TEST(ExampleTest, writes_a_complete_session_that_reads_back) {
   // The armature parses and the configuration reads back with the files in place.
   EXPECT_EQ(rig::read_armature_dot(dir / "armature.dot").nodes.size(), 8u);
   const pipeline::Config c = pipeline::read_config(dir / "artimate.toml");
-  EXPECT_EQ(c.ema_file, dir / "session.pos");
-  EXPECT_EQ(c.parts.size(), 5u);
-  EXPECT_EQ(c.jaw_coil, "Jaw");
+  EXPECT_EQ(c.ema.file, dir / "session.pos");
+  EXPECT_EQ(c.model.parts.size(), 5u);
+  EXPECT_EQ(c.ema.jaw_coil, "Jaw");
 }
 
 TEST(ExampleTest, is_deterministic) {

@@ -14,30 +14,6 @@
 namespace artimate::pipeline {
 namespace {
 
-TEST(RenderJobTest, parses_frame_lists) {
-  using V = std::vector<std::int64_t>;
-  EXPECT_EQ(parse_frame_list("0,10,20-30:5, 7", 100), (V{0, 10, 20, 25, 30, 7}));
-  EXPECT_EQ(parse_frame_list("3-5", 10), (V{3, 4, 5}));
-  EXPECT_EQ(parse_frame_list("0-9:4", 10), (V{0, 4, 8}));
-  EXPECT_EQ(parse_frame_list("5,5,4-6", 10), (V{5, 4, 6}));
-  EXPECT_EQ(parse_frame_list(" all ", 3), (V{0, 1, 2}));
-  EXPECT_THROW(parse_frame_list("", 10), InputError);
-  EXPECT_THROW(parse_frame_list("1,,2", 10), InputError);
-  EXPECT_THROW(parse_frame_list("10", 10), InputError);   // out of range
-  EXPECT_THROW(parse_frame_list("-1", 10), InputError);
-  EXPECT_THROW(parse_frame_list("5-3", 10), InputError);  // backwards
-  EXPECT_THROW(parse_frame_list("0-20:5", 10), InputError); // end out of range
-  EXPECT_THROW(parse_frame_list("0-4:0", 10), InputError);
-  EXPECT_THROW(parse_frame_list("x", 10), InputError);
-  EXPECT_THROW(parse_frame_list("3:2", 10), InputError); // a step needs a range
-  try {
-    parse_frame_list("0,12", 10);
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("frame 12"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("10 frames"), std::string::npos) << e.what();
-  }
-}
-
 class BundleScenesTest : public ::testing::Test {
 protected:
   static void SetUpTestSuite() {
@@ -69,7 +45,7 @@ TEST_F(BundleScenesTest, colours_the_tongue_by_its_shape_measures) {
   EXPECT_FALSE(scene.colour_map->is_diverging);
   EXPECT_EQ(scene.colour_map->unit, "mm");
   // The posed tongue is the skinned rest tongue.
-  const LoadedBundle& b = scenes.bundle();
+  const Bundle& b = scenes.bundle();
   const Eigen::MatrixX3d expected =
       rig::skin_vertices(b.model.parts[0].vertices, *b.model.weights[0], b.model.armature,
                          b.model.animation.frames[static_cast<std::size_t>(f)]);
@@ -88,6 +64,11 @@ TEST_F(BundleScenesTest, colours_the_tongue_by_its_shape_measures) {
               1e-12);
   // The rest frame of the default tongue is symmetric: asymmetry about the fitted plane ~ 0.
   EXPECT_LT(scenes.shape(0).summary.max_abs_asymmetry_mm, 0.05);
+  // The measures are taken in the bundle's recorded shape frame (compile's vtk/ uses it too).
+  const compare::ShapeReference ref(b.tongue(), b.tongue_frame.shape_options());
+  const compare::ShapeFrame same = compare::shape_measures(ref, expected);
+  EXPECT_EQ(same.groove_depth_mm, shape.groove_depth_mm);
+  EXPECT_EQ(same.asymmetry_mm, shape.asymmetry_mm);
 }
 
 TEST_F(BundleScenesTest, auto_range_covers_the_frames) {
@@ -125,7 +106,7 @@ TEST_F(BundleScenesTest, rejects_bad_requests) {
   EXPECT_FALSE(h.scene(0, "", 0.0, false, false).parts[1].is_visible);
 
   RenderJobOptions job;
-  job.frames = {0, 100000};
+  job.frames = FrameSelection::of({0, 100000});
   test::ScratchDir out;
   EXPECT_THROW(render_bundle(bundle(), out / "r", job), InputError);
   EXPECT_FALSE(std::filesystem::exists(out / "r"));

@@ -5,6 +5,7 @@
 #include "mesh/measures.h"
 #include "mesh_helpers.h"
 #include "rig/armature.h"
+#include "rig/poser.h"
 #include "rig/skinning.h"
 #include "rig/volume_correction.h"
 #include "rig/weights.h"
@@ -121,8 +122,8 @@ TEST(VolumeCorrectionTest, mask_vanishes_near_anchors_and_is_one_far_away) {
   o.outer_radius_m = 0.010;
   const VolumeCorrector c(t.rig.mesh, tube_anchors(), o);
   ASSERT_EQ(c.anchors().size(), 2u);
-  for (const SurfaceAnchor& a : c.anchors()) {
-    EXPECT_LT(a.distance_m, 1e-4); // the anchors lie on the tube (within its faceting)
+  for (const mesh::SurfacePoint& a : c.anchors()) {
+    EXPECT_LT(a.distance, 1e-4); // the anchors lie on the tube (within its faceting)
   }
   int zeros = 0, ones = 0;
   for (Eigen::Index i = 0; i < t.rig.mesh.num_vertices(); ++i) {
@@ -188,7 +189,7 @@ TEST(VolumeCorrectionTest, anchor_triangles_stay_fixed_even_without_inner_radius
   }
   EXPECT_GE(masked, 3);
   EXPECT_LE(masked, 6); // two triangles' corners
-  for (const SurfaceAnchor& s : c.anchors()) {
+  for (const mesh::SurfacePoint& s : c.anchors()) {
     for (int k = 0; k < 3; ++k) {
       EXPECT_EQ(c.mask()[t.rig.mesh.faces(s.face, k)], 0.0);
     }
@@ -217,7 +218,7 @@ TEST(VolumeCorrectionTest, anchor_displacement_is_reported_for_given_directions)
   EXPECT_NEAR(f.ratio_after, 1.0, 1e-12);
   double largest = 0.0;
   for (std::size_t a = 0; a < c.anchors().size(); ++a) {
-    const SurfaceAnchor& s = c.anchors()[a];
+    const mesh::SurfacePoint& s = c.anchors()[a];
     Eigen::RowVector3d expected = Eigen::RowVector3d::Zero();
     for (int k = 0; k < 3; ++k) {
       const Eigen::Index i = t.rig.mesh.faces(s.face, k);
@@ -336,19 +337,6 @@ TEST(VolumeCorrectionTest, one_off_matches_the_corrector) {
   EXPECT_EQ(r.frame.alpha_m, f.alpha_m);
 }
 
-TEST(VolumeCorrectionTest, closest_surface_anchor_of_a_cube) {
-  const mesh::SurfaceMesh cube = test::unit_cube(); // [0, 1]³
-  const SurfaceAnchor a = closest_surface_anchor(cube, Eigen::Vector3d(0.3, 0.4, 1.5));
-  Eigen::Vector3d p = Eigen::Vector3d::Zero();
-  for (int k = 0; k < 3; ++k) {
-    p += a.bary[static_cast<std::size_t>(k)] * cube.vertices.row(cube.faces(a.face, k)).transpose();
-  }
-  EXPECT_NEAR((p - Eigen::Vector3d(0.3, 0.4, 1.0)).norm(), 0.0, 1e-15);
-  EXPECT_NEAR(a.distance_m, 0.5, 1e-15);
-  const SurfaceAnchor corner = closest_surface_anchor(cube, Eigen::Vector3d(2, 2, 2));
-  EXPECT_NEAR(corner.distance_m, std::sqrt(3.0), 1e-15);
-}
-
 TEST(VolumeCorrectionTest, rejects_bad_input_without_changing_it) {
   const BentTube& t = bent_tube();
   const mesh::SurfaceMesh rest = t.rig.mesh;
@@ -398,7 +386,6 @@ TEST(VolumeCorrectionTest, rejects_bad_input_without_changing_it) {
   EXPECT_EQ(with_nan.topRows(17), with_nan_before.topRows(17));
   EXPECT_EQ(with_nan.bottomRows(with_nan.rows() - 18), with_nan_before.bottomRows(with_nan.rows() - 18));
   EXPECT_THROW(c.volume_cubic(too_few), InputError);
-  EXPECT_THROW(closest_surface_anchor(no_faces, Eigen::Vector3d::Zero()), InputError);
 }
 
 // The embedded default tongue (5,000 vertices, 8 seeds 0.5 mm below the dorsum), bone-heat
@@ -424,8 +411,8 @@ TEST(VolumeCorrectionTest, default_tongue_animation_holds_volume_within_one_perc
     anchors.row(static_cast<Eigen::Index>(k)) = seeds[k].position.transpose();
   }
   const VolumeCorrector corrector(tongue, anchors);
-  for (const SurfaceAnchor& a : corrector.anchors()) {
-    EXPECT_LT(a.distance_m, 1e-3); // seeds are 0.5 mm below the surface
+  for (const mesh::SurfacePoint& a : corrector.anchors()) {
+    EXPECT_LT(a.distance, 1e-3); // seeds are 0.5 mm below the surface
   }
   for (SkinningMethod method : {SkinningMethod::lbs, SkinningMethod::dqs}) {
     SkinningOptions so;
@@ -502,11 +489,51 @@ TEST(VolumeCorrectionTest, artisynth_tongue_under_anisotropic_scale) {
   EXPECT_NEAR(f.ratio_before, 1.10 * 0.95 * 0.95, 1e-12);
   EXPECT_NEAR(volume(rest, v) / mesh::signed_volume(rest), 1.0, 1e-9);
   EXPECT_EQ(f.max_coil_displacement_mm, 0.0);
-  for (const SurfaceAnchor& a : corrector.anchors()) {
+  for (const mesh::SurfacePoint& a : corrector.anchors()) {
     for (int k = 0; k < 3; ++k) {
       const Eigen::Index i = rest.faces(a.face, k);
       EXPECT_EQ(v.row(i), posed.row(i));
     }
   }
   EXPECT_GT(f.max_vertex_displacement_mm, 0.0);
+}
+
+// The stage over an animation: α per frame, and the two clamped morph targets that a player
+// (here rig::Poser, as glTF defines it) replays to the rest volume.
+TEST(VolumeCorrectionTest, animation_stage_gives_morph_targets_that_replay_the_rest_volume) {
+  const BentTube& t = bent_tube();
+  SkinnedModel model;
+  model.parts.push_back(t.rig.mesh);
+  model.weights.emplace_back(t.weights);
+  model.armature = t.rig.armature;
+  model.animation.frame_rate_hz = 100.0;
+  for (int f = 0; f < 12; ++f) {
+    const double deg = 8.0 * f;
+    const Eigen::Matrix3d r = Eigen::AngleAxisd(deg * kPi / 180, Eigen::Vector3d::UnitZ()).matrix();
+    Pose p = rest_pose(t.rig.armature);
+    p.bones[1] = test::moved_state(t.rig.armature.bones[1], r, t.rig.joint - r * t.rig.joint);
+    p.bones[1].stretch = 1.0 + 0.02 * f - 0.1;
+    model.animation.frames.push_back(p);
+  }
+  const AnimationVolumeCorrection c = correct_animation_volume(model, 0, tube_anchors());
+  ASSERT_EQ(c.alpha_m.size(), 12u);
+  EXPECT_EQ(c.summary.frames, 12);
+  EXPECT_EQ(c.summary.frames_not_converged, 0);
+  EXPECT_GT(c.summary.ratio_before_max - c.summary.ratio_before_min, 0.01); // the bend changes V
+  model.morph_targets = c.morph_targets(0);
+  ASSERT_EQ(model.morph_targets.size(), 2u);
+  const double v0 = volume(t.rig.mesh, t.rig.mesh.vertices);
+  Poser poser(model);
+  Eigen::MatrixX3d posed;
+  for (std::size_t f = 0; f < 12; ++f) {
+    const double up = model.morph_targets[0].weights[f], down = model.morph_targets[1].weights[f];
+    EXPECT_GE(up, 0.0);
+    EXPECT_LE(up, 1.0);
+    EXPECT_GE(down, 0.0);
+    EXPECT_LE(down, 1.0);
+    EXPECT_TRUE(up == 0.0 || down == 0.0);
+    poser.pose(0, f, posed);
+    EXPECT_NEAR(volume(t.rig.mesh, posed) / v0, 1.0, 1e-10) << f;
+  }
+  EXPECT_THROW(correct_animation_volume(model, 1, tube_anchors()), InputError);
 }

@@ -391,8 +391,9 @@ TEST(VizRenderTest, fails_cleanly_without_display) {
   try {
     render_png(scene, png, RenderOptions{});
     ADD_FAILURE() << "no exception";
-  } catch (const IoError& e) {
-    EXPECT_NE(std::string(e.what()).find("xvfb-run"), std::string::npos) << e.what();
+  } catch (const DisplayError& e) {
+    EXPECT_NE(std::string(e.what()).find("no X display"), std::string::npos) << e.what();
+    EXPECT_EQ(e.need(), DisplayError::Need::offscreen);
   }
   EXPECT_FALSE(std::filesystem::exists(png));
 }
@@ -562,10 +563,10 @@ TEST(VizViewerTest, fails_cleanly_without_display) {
   try {
     run_viewer(content, options);
     ADD_FAILURE() << "no exception";
-  } catch (const IoError& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("artimate render"), std::string::npos) << what;
-    EXPECT_NE(what.find("xvfb-run"), std::string::npos) << what;
+  } catch (const DisplayError& e) {
+    // The CLI adds what to do instead (artimate render, xvfb-run): tests/cli/render_cli_test.sh.
+    EXPECT_NE(std::string(e.what()).find("needs a window"), std::string::npos) << e.what();
+    EXPECT_EQ(e.need(), DisplayError::Need::window);
   }
 }
 
