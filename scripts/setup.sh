@@ -17,6 +17,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # geometry and numerics
   libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev libtet1.5-dev tetgen libopenmesh-dev libtbb-dev
+  libsuitesparse-dev libopenblas0-pthread # physics/: CHOLMOD through Eigen's CholmodSupport, threaded BLAS
   # VTK 9.1 (needs MPI headers for its VTK::mpi target on Debian 12)
   libvtk9-dev mpi-default-dev
   # formats and configuration

@@ -215,3 +215,11 @@ artimate_add_gtest(compare_tests
 
 # COLLADA/glTF checks by other programs: xmllint, assimp, glTF validator, Blender (export_*).
 add_subdirectory(export)
+
+# physics: the FEM reference (issue 12); meshes built in code (tests/physics/physics_helpers.h).
+artimate_add_gtest(physics_tests
+  SOURCES
+    physics/material_test.cpp
+    physics/hyperelastic_test.cpp
+    physics/fem_test.cpp
+  DEPS artimate::physics)
