@@ -77,6 +77,11 @@ struct TongueFem::Cache {
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> factor;
 #endif
   bool analysed = false;
+  Cache() {
+#ifdef ARTIMATE_PHYSICS_CHOLMOD
+    factor.cholmod().print = 0; // library code never prints: failures are handled (shifted)
+#endif
+  }
 };
 
 /// The assembly of energies, gradients and Hessians (lower triangle in pattern_'s order).

@@ -19,9 +19,9 @@ struct Material {
   MaterialModel model = MaterialModel::mooney_rivlin;
   double c10_pa = 1037.0; ///< Pa, (Ī1 − 3) coefficient (Buchaillard et al. 2009 / ArtiSynth tongue)
   double c20_pa = 486.0;  ///< Pa, (Ī1 − 3)² coefficient, as ArtiSynth's MooneyRivlinMaterial; MR only
-  /// Pa, κ of the volumetric energy κ/2 (J − 1)². 1e7 Pa ≈ 4,800 × the small-strain shear
-  /// modulus 2 C10 (Poisson's ratio 0.9999): |J − 1| < 1e-3 in the test cases.
-  double bulk_modulus_pa = 1.0e7;
+  /// Pa, κ of the volumetric energy κ/2 (J − 1)². 4e7 Pa ≈ 19,000 × the small-strain shear
+  /// modulus 2 C10 (Poisson's ratio 0.99997): nodal |J − 1| < 1e-3 in the test cases.
+  double bulk_modulus_pa = 4.0e7;
 };
 
 /// \brief Throws unless c10 > 0, c20 ≥ 0 (MR), bulk modulus > 0, all finite.

@@ -222,4 +222,5 @@ artimate_add_gtest(physics_tests
     physics/material_test.cpp
     physics/hyperelastic_test.cpp
     physics/fem_test.cpp
+    physics/fem_solve_test.cpp
   DEPS artimate::physics)

@@ -60,10 +60,6 @@ FrameConstraints affine_boundary(const mesh::TetMesh& m, const Eigen::Matrix3d& 
   return fc;
 }
 
-double volume_of(const mesh::TetMesh& m, const Eigen::MatrixX3d& x) {
-  return mesh::tet_volumes(x, m.tets).sum();
-}
-
 } // namespace
 
 TEST(FemTest, elastic_gradient_and_hessian_match_finite_differences) {
@@ -166,7 +162,7 @@ TEST(FemTest, rigid_motion_has_zero_energy_and_stress) {
   Eigen::MatrixX3d x = (box.vertices * R.transpose()).rowwise() + Eigen::RowVector3d(0.03, -0.01, 0.2);
   EXPECT_NEAR(fem.elastic_energy(x), 0.0, 1e-15);
   EXPECT_LT(fem.von_mises(x).cwiseAbs().maxCoeff(), 1e-8);
-  EXPECT_LT(fem.elastic_gradient(x).norm(), 1e-12);
+  EXPECT_LT(fem.elastic_gradient(x).norm(), 1e-10); // N; forces here are ~ μ h² = 0.05 N
   // And the solver keeps a rigidly moved body where its fixed nodes put it.
   const SolveResult r = fem.solve(affine_boundary(box, R, Eigen::Vector3d(0.03, -0.01, 0.2)), box.vertices);
   ASSERT_TRUE(r.converged) << r.failure;
