@@ -30,3 +30,13 @@ artimate_warnings(audit_bench)
 add_executable(shape_bench shape_bench.cpp)
 target_link_libraries(shape_bench PRIVATE artimate::compare artimate::model benchmark::benchmark)
 artimate_warnings(shape_bench)
+
+# FEM reference (issue 12): a warm-started frame on the default tongue's tets, beside one
+# CHOLMOD factorisation + solve and one back-substitution of the same matrix (docs/physics.md).
+if(CHOLMOD_INCLUDE_DIR AND CHOLMOD_LIBRARY)
+  add_executable(physics_bench physics_bench.cpp)
+  target_include_directories(physics_bench PRIVATE ${CHOLMOD_INCLUDE_DIR})
+  target_link_libraries(physics_bench PRIVATE artimate::physics artimate::model benchmark::benchmark
+    ${CHOLMOD_LIBRARY})
+  artimate_warnings(physics_bench)
+endif()

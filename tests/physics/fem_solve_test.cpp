@@ -66,6 +66,8 @@ TEST(FemSolveTest, uniaxial_stretch_matches_the_incompressible_curve) {
       const double nominal = (e[1] - e[0]) / (2 * h * L) / (a * a);
       const double expected = analytic_nominal_stress(mat, lambda);
       EXPECT_NEAR(nominal, expected, 0.01 * std::abs(expected)) << to_string(mm) << " λ " << lambda;
+      std::printf("uniaxial %s λ %.2f: nominal stress %.2f Pa, analytic %.2f Pa (%.3f %%)\n",
+                  to_string(mm).c_str(), lambda, nominal, expected, 100 * (nominal / expected - 1));
       const SolveResult r = fem.solve(uniaxial(bar, L, lambda), bar.vertices);
       ASSERT_TRUE(r.converged) << r.failure;
       // Cauchy stress σ = λ P; von Mises = |σ| in uniaxial stress; lateral stretch λ^(−1/2).
