@@ -625,8 +625,35 @@ SolveResult TongueFem::solve(const FrameConstraints& fc, const Eigen::MatrixX3d&
     std::vector<HalfSpace> hs;
     std::vector<Eigen::Triplet<double>> extra;
     Eigen::VectorXd g, values, ge, step(ndof), rhs(ndof);
+    // The half-spaces are recomputed only when Newton has converged for the current ones (an
+    // outer fixed point): recomputing them every iteration lets nodes near open-shell borders
+    // or between two parts switch planes from one iteration to the next and never settle.
+    // Each refresh keeps the previous refresh's planes too (those it does not repeat): a node
+    // that alternates between two planes (a concave corner, two parts) is then held by both
+    // and the fixed point does not cycle.
+    bool hs_current = false;
+    std::vector<HalfSpace> fresh, previous;
+    auto refresh = [&] {
+      contacts(x, &fresh, nullptr, nullptr);
+      hs = fresh;
+      for (const HalfSpace& p : previous) {
+        bool repeated = false;
+        for (const HalfSpace& q : fresh) {
+          if (q.node == p.node && q.normal.dot(p.normal) > 1.0 - 1e-9 &&
+              std::abs(q.normal.dot(q.point - p.point)) < 1e-6 * mean_edge_) {
+            repeated = true;
+            break;
+          }
+        }
+        if (!repeated) hs.push_back(p);
+      }
+      previous = fresh;
+      hs_current = true;
+    };
     for (int it = 0;; ) {
-      contacts(x, &hs, nullptr, nullptr);
+      if (it == 0 && !hs_current) {
+        refresh();
+      }
       Eigen::VectorXd xv = as_vec(x);
       Eigen::VectorXd r = Eigen::VectorXd::Zero(ndof);
       double rmax = 0.0;
@@ -651,6 +678,10 @@ SolveResult TongueFem::solve(const FrameConstraints& fc, const Eigen::MatrixX3d&
       }
       res.residual_norm = gfree / std::max(ge.norm(), force_floor);
       if (rmax == 0.0 && res.residual_norm < so.residual_tolerance) {
+        if (!hs_current) {
+          refresh();
+          continue; // re-check the residual with the half-spaces of this position
+        }
         double deepest = 0.0;
         contacts(x, nullptr, &deepest, nullptr);
         if (deepest <= fc.contact_tolerance_m) {
@@ -750,6 +781,7 @@ SolveResult TongueFem::solve(const FrameConstraints& fc, const Eigen::MatrixX3d&
         return false;
       }
       x = trial;
+      hs_current = false;
     }
   };
 

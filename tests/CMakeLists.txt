@@ -223,4 +223,5 @@ artimate_add_gtest(physics_tests
     physics/hyperelastic_test.cpp
     physics/fem_test.cpp
     physics/fem_solve_test.cpp
+    physics/artisynth_test.cpp
   DEPS artimate::physics)
