@@ -52,7 +52,7 @@ Eigen::Matrix3d deformation_gradient(const Eigen::MatrixX3d& x, const Eigen::Row
   return ds * dm_inv;
 }
 
-std::string fmt(double v) {
+std::string number(double v) {
   std::ostringstream s;
   s << v;
   return s.str();
@@ -456,13 +456,13 @@ SolveResult TongueFem::solve(const FrameConstraints& fc, const Eigen::MatrixX3d&
     throw InputError("pull_targets: not finite");
   }
   if (!(std::isfinite(fc.pull_stiffness_n_per_m) && fc.pull_stiffness_n_per_m >= 0)) {
-    throw InputError("pull_stiffness_n_per_m = " + fmt(fc.pull_stiffness_n_per_m) + " (expected >= 0)");
+    throw InputError("pull_stiffness_n_per_m = " + number(fc.pull_stiffness_n_per_m) + " (expected >= 0)");
   }
   if (!(std::isfinite(fc.contact_tolerance_m) && fc.contact_tolerance_m > 0)) {
-    throw InputError("contact_tolerance_m = " + fmt(fc.contact_tolerance_m) + " (expected > 0)");
+    throw InputError("contact_tolerance_m = " + number(fc.contact_tolerance_m) + " (expected > 0)");
   }
   if (!(fc.max_resolved_depth_m >= 0) || std::isnan(fc.max_resolved_depth_m)) {
-    throw InputError("max_resolved_depth_m = " + fmt(fc.max_resolved_depth_m) + " (expected >= 0)");
+    throw InputError("max_resolved_depth_m = " + number(fc.max_resolved_depth_m) + " (expected >= 0)");
   }
   if (fc.roller_dofs.size() != fc.roller_values_m.size()) {
     throw InputError("roller_values_m: " + std::to_string(fc.roller_values_m.size()) +
@@ -688,8 +688,8 @@ SolveResult TongueFem::solve(const FrameConstraints& fc, const Eigen::MatrixX3d&
           return true;
         }
         if (res.contact_rounds >= so.max_contact_rounds) {
-          why = "penetration " + fmt(deepest * 1e3) + " mm exceeds the tolerance " +
-                fmt(fc.contact_tolerance_m * 1e3) + " mm after " + std::to_string(res.contact_rounds) +
+          why = "penetration " + number(deepest * 1e3) + " mm exceeds the tolerance " +
+                number(fc.contact_tolerance_m * 1e3) + " mm after " + std::to_string(res.contact_rounds) +
                 " penalty increases";
           return false;
         }
@@ -699,7 +699,7 @@ SolveResult TongueFem::solve(const FrameConstraints& fc, const Eigen::MatrixX3d&
       }
       if (it >= so.max_newton_iterations) {
         why = "no convergence in " + std::to_string(so.max_newton_iterations) +
-              " Newton iterations (relative residual " + fmt(res.residual_norm) + ")";
+              " Newton iterations (relative residual " + number(res.residual_norm) + ")";
         return false;
       }
       ++it;
@@ -769,15 +769,12 @@ SolveResult TongueFem::solve(const FrameConstraints& fc, const Eigen::MatrixX3d&
         if (!std::isfinite(e1)) continue;
         if (rmax > 0.0 || e1 <= energy + 1e-4 * alpha * slope ||
             std::abs(e1 - energy) <= 1e-13 * std::abs(energy)) {
-          accepted = true;
-          if (alpha < 1.0) {
-            // Dirichlet dofs moved only part of the way: the rest stays in r next iteration.
-          }
+          accepted = true; // with alpha < 1 the Dirichlet rest stays in r for the next iteration
           break;
         }
       }
       if (!accepted) {
-        why = "the line search found no decrease (relative residual " + fmt(res.residual_norm) + ")";
+        why = "the line search found no decrease (relative residual " + number(res.residual_norm) + ")";
         return false;
       }
       x = trial;
@@ -822,7 +819,7 @@ std::vector<Eigen::Index> surface_patch(const mesh::TetMesh& rest, const Eigen::
     throw InputError("surface_patch: anchor not finite");
   }
   if (!(std::isfinite(radius_m) && radius_m >= 0)) {
-    throw InputError("surface_patch: radius " + fmt(radius_m) + " m (expected finite, >= 0)");
+    throw InputError("surface_patch: radius " + number(radius_m) + " m (expected finite, >= 0)");
   }
   std::vector<Eigen::Index> out;
   const Eigen::Index ns = std::min(rest.num_surface_vertices, rest.num_vertices());

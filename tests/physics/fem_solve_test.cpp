@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <thread>
 
 using namespace artimate;
 using namespace artimate::physics;
@@ -224,4 +225,19 @@ TEST(FemSolveTest, warm_start_from_a_solution_needs_no_iteration) {
   ASSERT_TRUE(warm.converged) << warm.failure;
   EXPECT_LE(warm.newton_iterations, 1);
   EXPECT_GT(cold.newton_iterations, 2);
+}
+
+TEST(FemSolveTest, concurrent_solves_match_a_serial_one) {
+  const double L = 0.04, a = 0.01;
+  const mesh::TetMesh bar = make_box(Eigen::Vector3d(L, a, a), 4, 1, 1);
+  const TongueFem fem(bar, Material{});
+  const FrameConstraints f1 = uniaxial(bar, L, 1.3), f2 = uniaxial(bar, L, 0.9);
+  const SolveResult s1 = fem.solve(f1, bar.vertices), s2 = fem.solve(f2, bar.vertices);
+  SolveResult c1, c2;
+  std::thread t([&] { c1 = fem.solve(f1, bar.vertices); });
+  c2 = fem.solve(f2, bar.vertices);
+  t.join();
+  ASSERT_TRUE(c1.converged && c2.converged);
+  EXPECT_LT((c1.positions - s1.positions).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((c2.positions - s2.positions).cwiseAbs().maxCoeff(), 1e-12);
 }
