@@ -6,7 +6,8 @@
 //   - BM_factorize_solve: one numeric factorisation + solve of the same Newton matrix (the
 //     projected Hessian at that solution, Dirichlet rows as identity), CHOLMOD supernodal when
 //     the library has it (as TongueFem), symbolic analysis done once outside the loop;
-//   - BM_back_substitution: one solve with that factorisation.
+//   - BM_back_substitution: one solve with that factorisation;
+//   - BM_assembly: energy, gradient and projected Hessian at that solution (elastic_hessian()).
 // Counters: nodes, unknowns, non-zeros of the lower triangle, Newton iterations per frame.
 #include "data/default_model.h"
 #include "mesh/tetrahedralize.h"
@@ -130,8 +131,18 @@ void BM_back_substitution(benchmark::State& state) {
   counters(state, s);
 }
 
+void BM_assembly(benchmark::State& state) {
+  Setup& s = setup();
+  for (auto _ : state) {
+    Eigen::SparseMatrix<double> K = s.fem->elastic_hessian(s.previous, true);
+    benchmark::DoNotOptimize(K.valuePtr());
+  }
+  counters(state, s);
+}
+
 } // namespace
 
+BENCHMARK(BM_assembly)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK(BM_warm_frame)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_factorize_solve)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK(BM_back_substitution)->Unit(benchmark::kMillisecond)->Iterations(20);
