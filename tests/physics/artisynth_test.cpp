@@ -9,7 +9,6 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
-#include <cstdlib>
 #include <memory>
 
 using namespace artimate;
@@ -45,7 +44,6 @@ TEST(FemArtisynthTest, tongue_raised_against_the_palate_stays_out_of_the_rigid_p
     const Eigen::Index i = fc.fixed_nodes[k];
     fc.fixed_positions.row(Eigen::Index(k)) = X.row(i) + (in_patch[std::size_t(i)] ? 3e-3 : 0.0) * Eigen::RowVector3d::UnitZ();
   }
-  if (std::getenv("NO_OBST")) fc.obstacles.clear();
   const SolveResult r = fem.solve(fc, X);
   std::printf("artisynth: %ld nodes, %ld tets, converged %d (%s), %d Newton, %d load steps, %d rounds, "
               "max penetration %.3f mm (all %.3f mm), %zu exempt, energy %.3g J, node J %.5f..%.5f\n",
