@@ -8,6 +8,7 @@ add_executable(artimate
   example_commands.cpp
   compile_commands.cpp
   audit_commands.cpp
+  physics_commands.cpp
   mesh_commands.cpp
   render_commands.cpp)
 target_include_directories(artimate PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/generated")

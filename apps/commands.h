@@ -25,6 +25,8 @@ void register_compile_commands(CLI::App& app, Context& context);
 
 /// `artimate audit BUNDLE_OR_CONFIG` (apps/audit_commands.cpp).
 void register_audit_commands(CLI::App& app, Context& context);
+/// `artimate physics`: the FEM reference of the tongue (pipeline/physics.h).
+void register_physics_commands(CLI::App& app, Context& context);
 
 /// `artimate mri-import` and `artimate mesh check|repair|remesh|convert|tetrahedralize|register`
 /// (apps/mesh_commands.cpp).

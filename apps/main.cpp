@@ -25,6 +25,7 @@ constexpr Registration kRegistrations[] = {
     artimate::cli::register_example_commands,
     artimate::cli::register_compile_commands,
     artimate::cli::register_audit_commands,
+    artimate::cli::register_physics_commands,
     artimate::cli::register_mesh_commands,
     artimate::cli::register_render_commands,
 };

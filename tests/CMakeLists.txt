@@ -194,6 +194,7 @@ artimate_add_gtest(pipeline_tests
     pipeline/compile_test.cpp
     pipeline/bundle_read_test.cpp
     pipeline/audit_test.cpp
+    pipeline/physics_test.cpp
     pipeline/mri_import_test.cpp
     pipeline/render_test.cpp
     pipeline/shape_frame_test.cpp

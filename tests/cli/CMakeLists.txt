@@ -299,3 +299,12 @@ foreach(case default artisynth open_tongue self_intersecting tetgen_failure bad_
   set_tests_properties(cli_audit_${case} PROPERTIES LABELS cli TIMEOUT 300 RESOURCE_LOCK xvfb
     SKIP_REGULAR_EXPRESSION "SKIPPED:")
 endforeach()
+
+# ---- physics (tests/cli/physics_cli_test.sh; plots render through xvfb-run) -----------------
+foreach(case default bad_input)
+  add_test(NAME cli_physics_${case}
+    COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/physics_cli_test.sh" $<TARGET_FILE:artimate>
+            "${_work}/physics_${case}" "${ARTIMATE_SHARED_DATA}" ${case})
+  set_tests_properties(cli_physics_${case} PROPERTIES LABELS cli TIMEOUT 600 RESOURCE_LOCK xvfb
+    SKIP_REGULAR_EXPRESSION "SKIPPED:")
+endforeach()
