@@ -4,21 +4,22 @@
 # or the mandible (beyond what it does at rest). Measured for what model.glb plays (LBS with the
 # volume-correction morph targets: compile's report and the audit's contact, both posed as a
 # player poses), for the audit's tets (V/V0 of LBS and of LBS + correction) and for the FEM
-# reference (`artimate physics`, every FIDELITY_EVERY-th frame, default 10).
+# reference (`artimate physics` on the frames FIDELITY_FRAMES, default 0-2: a warm-started FEM
+# frame costs seconds, a whole session hours — docs/physics.md).
 # Usage: scripts/fidelity-check.sh [WORKDIR]   (needs a built build/apps/artimate, or ARTIMATE=...)
 # Prints a table and writes WORKDIR/fidelity.json; exits 0 whether or not the goals are met.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 exe="${ARTIMATE:-build/apps/artimate}"
 work="${1:-out/fidelity}"
-every="${FIDELITY_EVERY:-10}"
+frames="${FIDELITY_FRAMES:-0-2}"
 [ -x "$exe" ] || { echo "fidelity-check: $exe not found; build first (cmake --build build --target artimate)" >&2; exit 1; }
 mkdir -p "$work"
-echo "fidelity-check: compile, audit and physics (every ${every}th frame) of the embedded default into $work/" >&2
+echo "fidelity-check: compile, audit and physics (frames $frames) of the embedded default into $work/" >&2
 "$exe" --quiet compile --out "$work" --force > /dev/null
 "$exe" --quiet audit "$work/default" --out "$work/audit" --mode lbs-vp,lbs-vp-corrected --vtk-frames none \
     --no-plots --force > /dev/null
-"$exe" --quiet physics "$work/default" --out "$work/physics" --every "$every" --vtk-frames none --no-plots \
+"$exe" --quiet physics "$work/default" --out "$work/physics" --frames "$frames" --vtk-frames none --no-plots \
     --force > /dev/null
 python3 - "$work" <<'PY'
 import json, sys
