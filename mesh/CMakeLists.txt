@@ -14,6 +14,7 @@ set_target_properties(OpenMeshCore OpenMeshTools PROPERTIES IMPORTED_GLOBAL TRUE
 artimate_add_library(mesh
   SOURCES
     edges.cpp
+    decimate.cpp
     triangle_tree.cpp
     laplacian.cpp
     volume_meter.cpp

@@ -5,6 +5,7 @@
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/text.h"
+#include "mesh/decimate.h"
 #include "mesh/measures.h"
 #include "mesh/vtk_detail.h"
 
@@ -26,7 +27,6 @@
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
-#include <vtkQuadricDecimation.h>
 #include <vtkSmartPointer.h>
 #include <vtkType.h>
 #include <vtkWindowedSincPolyDataFilter.h>
@@ -56,6 +56,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 
 using detail::SilentVtk;
+using detail::from_polydata;
 using detail::to_polydata;
 
 std::string format_g(double v) {
@@ -335,35 +336,6 @@ ReadVolumeResult read_with_vtk(const std::filesystem::path& file, VolumeFormat f
 
 // ---- extraction ----------------------------------------------------------------------------
 
-SurfaceMesh from_polydata(vtkPolyData* data, const std::string& name) {
-  SurfaceMesh m;
-  m.name = name;
-  const vtkIdType nv = data->GetNumberOfPoints();
-  m.vertices.resize(nv, 3);
-  for (vtkIdType v = 0; v < nv; ++v) {
-    double p[3];
-    data->GetPoint(v, p);
-    m.vertices.row(v) << p[0], p[1], p[2];
-  }
-  vtkCellArray* polys = data->GetPolys();
-  std::vector<Eigen::Vector3i> faces;
-  faces.reserve(static_cast<std::size_t>(polys ? polys->GetNumberOfCells() : 0));
-  if (polys != nullptr) {
-    vtkIdType n = 0;
-    const vtkIdType* ids = nullptr;
-    for (polys->InitTraversal(); polys->GetNextCell(n, ids);) {
-      for (vtkIdType k = 0; k + 2 < n; ++k) {
-        faces.emplace_back(int(ids[0]), int(ids[k + 1]), int(ids[k + 2]));
-      }
-    }
-  }
-  m.faces.resize(static_cast<Eigen::Index>(faces.size()), 3);
-  for (std::size_t f = 0; f < faces.size(); ++f) {
-    m.faces.row(static_cast<Eigen::Index>(f)) = faces[f].transpose();
-  }
-  return m;
-}
-
 /// Keeps the given faces and the vertices they use (in their original order).
 SurfaceMesh subset(const SurfaceMesh& mesh, const std::vector<Eigen::Index>& faces) {
   std::vector<int> remap(static_cast<std::size_t>(mesh.num_vertices()), -1);
@@ -519,18 +491,18 @@ ExtractedSurface finish_surface(SurfaceMesh local, const Volume& volume,
       smooth->Update();
       data = smooth->GetOutput();
     }
+    selected = from_polydata(data, local.name);
     out.seconds_smoothing = seconds_since(t0);
     t0 = std::chrono::steady_clock::now();
-    if (options.target_faces && data->GetNumberOfPolys() > *options.target_faces) {
-      vtkNew<vtkQuadricDecimation> decimate;
-      decimate->SetInputData(data);
-      decimate->SetTargetReduction(1.0 - double(*options.target_faces) /
-                                             double(data->GetNumberOfPolys()));
-      decimate->VolumePreservationOn();
-      decimate->Update();
-      data = decimate->GetOutput();
+    if (options.target_faces && selected.num_faces() > *options.target_faces) {
+      DecimateOptions d = options.decimation;
+      d.target_faces = *options.target_faces;
+      d.ratio.reset();
+      DecimateResult decimated = decimate(selected.vertices, selected.faces, d);
+      out.decimation_stop = decimated.stopped_by;
+      selected = std::move(decimated.mesh);
+      selected.name = local.name;
     }
-    selected = from_polydata(data, local.name);
     out.seconds_decimation = seconds_since(t0);
   }
   place_in_world(selected, volume);

@@ -11,6 +11,7 @@
 /// TransformMatrix; NRRD, .vti and DICOM: the origin and spacing VTK reads). VTK's messages
 /// are kept off stderr; failures are explained in the exceptions.
 
+#include "mesh/decimate.h"
 #include "mesh/surface_mesh.h"
 
 #include <Eigen/Core>
@@ -115,6 +116,8 @@ struct ExtractOptions {
   int smooth_iterations = 20;   ///< windowed-sinc iterations; 0 disables smoothing
   double smooth_passband = 0.1; ///< windowed-sinc pass band in (0, 2]; lower is smoother
   std::optional<Eigen::Index> target_faces; ///< quadric decimation down to about this many faces
+  /// The decimater (method and OpenMesh's guards; its target is target_faces), mesh/decimate.h.
+  DecimateOptions decimation;
 };
 
 /// \brief One extracted surface and what the extraction did.
@@ -129,6 +132,8 @@ struct ExtractedSurface {
   double seconds_components = 0.0;
   double seconds_smoothing = 0.0;
   double seconds_decimation = 0.0;
+  /// Why the decimation stopped, when it ran (OpenMesh's guards may stop it above the target).
+  std::optional<DecimateStop> decimation_stop;
 };
 
 /// \brief Surface of the voxels whose value equals `label` (discrete flying edges; the

@@ -6,6 +6,8 @@
 #include "mesh/surface_mesh.h"
 #include "mesh/vtk_polydata.h"
 
+#include <string>
+
 namespace artimate::mesh::detail {
 
 /// VTK's global warning display is off while one exists (mesh/vtk_polydata.h).
@@ -16,5 +18,9 @@ using SilentVtk = QuietVtk;
 inline vtkSmartPointer<vtkPolyData> to_polydata(const SurfaceMesh& mesh) {
   return mesh::to_polydata(mesh.vertices, mesh.faces);
 }
+
+/// \brief The triangles of PolyData as a SurfaceMesh named `name` (polygons fanned into
+/// triangles, points in order, double precision).
+SurfaceMesh from_polydata(vtkPolyData* data, const std::string& name);
 
 } // namespace artimate::mesh::detail

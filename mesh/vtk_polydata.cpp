@@ -1,6 +1,7 @@
 #include "mesh/vtk_polydata.h"
 
 #include "core/error.h"
+#include "mesh/vtk_detail.h"
 
 #include <vtkIdTypeArray.h>
 #include <vtkNew.h>
@@ -11,6 +12,7 @@
 #include <cstdint>
 #include <limits>
 #include <mutex>
+#include <vector>
 
 namespace artimate::mesh {
 
@@ -119,5 +121,38 @@ vtkSmartPointer<vtkPolyData> to_polydata(const Eigen::MatrixX3d& vertices, const
   data->SetPolys(to_vtk_cells(faces, vertices.rows(), options));
   return data;
 }
+
+namespace detail {
+
+SurfaceMesh from_polydata(vtkPolyData* data, const std::string& name) {
+  SurfaceMesh m;
+  m.name = name;
+  const vtkIdType nv = data->GetNumberOfPoints();
+  m.vertices.resize(nv, 3);
+  for (vtkIdType v = 0; v < nv; ++v) {
+    double p[3];
+    data->GetPoint(v, p);
+    m.vertices.row(v) << p[0], p[1], p[2];
+  }
+  vtkCellArray* polys = data->GetPolys();
+  std::vector<Eigen::Vector3i> faces;
+  faces.reserve(static_cast<std::size_t>(polys ? polys->GetNumberOfCells() : 0));
+  if (polys != nullptr) {
+    vtkIdType n = 0;
+    const vtkIdType* ids = nullptr;
+    for (polys->InitTraversal(); polys->GetNextCell(n, ids);) {
+      for (vtkIdType k = 0; k + 2 < n; ++k) {
+        faces.emplace_back(int(ids[0]), int(ids[k + 1]), int(ids[k + 2]));
+      }
+    }
+  }
+  m.faces.resize(static_cast<Eigen::Index>(faces.size()), 3);
+  for (std::size_t f = 0; f < faces.size(); ++f) {
+    m.faces.row(static_cast<Eigen::Index>(f)) = faces[f].transpose();
+  }
+  return m;
+}
+
+} // namespace detail
 
 } // namespace artimate::mesh

@@ -149,6 +149,7 @@ artimate_add_gtest(mesh_tests
     mesh/mri_volume_test.cpp
     mesh/repair_test.cpp
     mesh/landmarks_test.cpp
+    mesh/decimate_test.cpp
   DEPS artimate::mesh OpenMeshCore)
 # mri_volume_test writes NIfTI files with VTK's own writer (an independent implementation).
 find_package(MPI COMPONENTS C)
