@@ -7,13 +7,23 @@
 
 #include <algorithm>
 #include <memory>
+#include <mutex>
 #include <regex>
 
 namespace artimate::rig {
 
 namespace {
 
-// cgraph reports errors through a process-wide callback; collect them while one parse runs.
+// cgraph is not reentrant: its error handler, error level and error count are process-wide,
+// and its parser (flex/bison) keeps global state. One parse at a time, from agmemread to
+// agclose, holds this mutex; the messages collected meanwhile are that parse's.
+std::mutex& cgraph_mutex() {
+  static std::mutex m;
+  return m;
+}
+
+// cgraph reports errors through a process-wide callback; collect them while one parse runs
+// (under cgraph_mutex()).
 std::string& last_cgraph_error() {
   static std::string message;
   return message;
@@ -57,6 +67,8 @@ ArmatureGraph parse_armature_dot(std::string_view text, const std::filesystem::p
   if (text.find_first_not_of(" \t\r\n") == std::string_view::npos) {
     throw FormatError(file, "empty file, expected a GraphViz digraph");
   }
+  // Declared before `graph`, so agclose() runs while the lock is still held.
+  const std::lock_guard<std::mutex> lock(cgraph_mutex());
   last_cgraph_error().clear();
   agusererrf previous = agseterrf(collect_cgraph_error);
   agseterr(AGERR);

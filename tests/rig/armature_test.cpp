@@ -5,6 +5,12 @@
 
 #include <Eigen/LU>
 
+#include <atomic>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
 using namespace artimate;
 using namespace artimate::rig;
 
@@ -112,4 +118,103 @@ TEST(ArmatureTest, attach_jaw_attribute) {
   EXPECT_TRUE(g.nodes[g.find_node("r")].is_jaw_attached);
   EXPECT_THROW(parse_armature_dot("digraph { r [attach=skull]; r -> a; }", "x.dot"),
                FormatError);
+}
+
+// cgraph's error handler, error count and parser are process-wide; parse_armature_dot
+// serialises them. Eight threads parse good and bad texts at once, many times each, and
+// every result must equal the one a lone parse gives: the right graph, or the right error
+// with its own file name and line (not another thread's message, not an empty one).
+TEST(ArmatureTest, parses_from_eight_threads_at_once) {
+  struct Case {
+    std::string text;
+    std::string file;
+  };
+  const std::vector<Case> cases = {
+      {kDefault, "default.dot"},
+      {"digraph {\n a -> b;\n c -> -> d;\n}\n", "syntax3.dot"},
+      {"digraph {\n\n\n\n a -> ;\n}\n", "syntax5.dot"},
+      {"digraph { r -> a; a -> b; a -> c; }", "small.dot"},
+      {"digraph { a -> b; b -> c; c -> a; }", "cycle.dot"},
+      {"graph { a -- b; }", "undirected.dot"},
+      {"digraph { r [attach=skull]; r -> a; }", "attach.dot"},
+      {"not a graph at all {", "garbage.dot"},
+  };
+  // The answer of a lone parse: node and edge counts, or the error text and line.
+  struct Outcome {
+    bool ok = false;
+    std::size_t nodes = 0, edges = 0;
+    std::string message;
+    std::optional<std::int64_t> line;
+    bool operator==(const Outcome& o) const {
+      return ok == o.ok && nodes == o.nodes && edges == o.edges && message == o.message &&
+             line == o.line;
+    }
+  };
+  auto parse = [](const Case& c) {
+    Outcome r;
+    try {
+      const ArmatureGraph g = parse_armature_dot(c.text, c.file);
+      r.ok = true;
+      r.nodes = g.nodes.size();
+      r.edges = g.edges.size();
+    } catch (const FormatError& e) {
+      r.message = e.what();
+      r.line = e.line();
+    }
+    return r;
+  };
+  std::vector<Outcome> expected;
+  for (const Case& c : cases) {
+    expected.push_back(parse(c));
+  }
+  // The references themselves are the known answers.
+  ASSERT_TRUE(expected[0].ok);
+  EXPECT_EQ(expected[0].nodes, 8u);
+  ASSERT_FALSE(expected[1].ok);
+  EXPECT_EQ(expected[1].line, std::optional<std::int64_t>(3));
+  EXPECT_EQ(expected[1].message.rfind("syntax3.dot:3: GraphViz: ", 0), 0u) << expected[1].message;
+  ASSERT_FALSE(expected[2].ok);
+  EXPECT_EQ(expected[2].line, std::optional<std::int64_t>(5));
+  EXPECT_TRUE(expected[3].ok);
+  EXPECT_NE(expected[4].message.find("cycle.dot: "), std::string::npos);
+  EXPECT_NE(expected[5].message.find("undirected"), std::string::npos);
+  EXPECT_NE(expected[6].message.find("attach=\"skull\""), std::string::npos);
+  ASSERT_FALSE(expected[7].ok);
+  EXPECT_EQ(expected[7].message.rfind("garbage.dot", 0), 0u) << expected[7].message;
+
+  constexpr int kThreads = 8;
+  constexpr int kRounds = 40;
+  std::vector<std::vector<Outcome>> got(kThreads);
+  std::atomic<int> ready{0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kThreads; ++t) {
+    threads.emplace_back([&, t] {
+      ready.fetch_add(1);
+      while (ready.load() < kThreads) {
+        std::this_thread::yield();
+      }
+      for (int round = 0; round < kRounds; ++round) {
+        // Each thread walks the cases from its own offset, so good and bad texts overlap.
+        for (std::size_t i = 0; i < cases.size(); ++i) {
+          got[t].push_back(parse(cases[(i + t) % cases.size()]));
+        }
+      }
+    });
+  }
+  for (std::thread& th : threads) {
+    th.join();
+  }
+  int mismatches = 0;
+  for (int t = 0; t < kThreads; ++t) {
+    ASSERT_EQ(got[t].size(), kRounds * cases.size());
+    for (std::size_t k = 0; k < got[t].size(); ++k) {
+      const std::size_t c = (k % cases.size() + t) % cases.size();
+      if (!(got[t][k] == expected[c]) && ++mismatches <= 5) {
+        ADD_FAILURE() << "thread " << t << ", parse " << k << " of " << cases[c].file
+                      << ": got \"" << got[t][k].message << "\", expected \""
+                      << expected[c].message << "\"";
+      }
+    }
+  }
+  EXPECT_EQ(mismatches, 0);
 }
