@@ -6,7 +6,9 @@
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/units.h"
+#include "compare/hausdorff.h"
 #include "mesh/check.h"
+#include "mesh/decimate.h"
 #include "mesh/io.h"
 #include "mesh/landmarks.h"
 #include "mesh/measures.h"
@@ -137,6 +139,7 @@ struct MriImportCommand {
   double smooth_passband = 0.1;
   int smooth_iterations = 20;
   std::optional<Eigen::Index> target_faces;
+  std::string decimation = "openmesh";
   std::optional<double> edge_length_mm;
   std::string unit;
   std::string output_unit;
@@ -155,6 +158,7 @@ int run_mri_import(const MriImportCommand& c, const Context& context) {
   o.extract.smooth_passband = c.smooth_passband;
   o.extract.smooth_iterations = c.smooth_iterations;
   o.extract.target_faces = c.target_faces;
+  o.extract.decimation.method = mesh::decimation_method_from_string(c.decimation);
   if (c.edge_length_mm) {
     o.edge_length_m = mm_to_m(*c.edge_length_mm);
   }
@@ -274,6 +278,15 @@ struct MeshCommand {
   bool scale = false;
   std::string seeds;
   std::string seeds_out;
+  // decimate
+  std::optional<Eigen::Index> faces;
+  std::optional<double> ratio;
+  std::string method = "openmesh";
+  double max_normal_deviation_deg = 45.0;
+  double max_aspect_ratio = 10.0;
+  bool no_normal_guard = false;
+  bool no_aspect_guard = false;
+  bool hausdorff = false;
 };
 
 int run_check(const MeshCommand& c, const Context& context) {
@@ -362,6 +375,73 @@ int run_remesh(const MeshCommand& c, const Context& context) {
               {"edge_mm_before", {{"min", m_to_mm(rm.before.min)}, {"mean", m_to_mm(rm.before.mean)}, {"max", m_to_mm(rm.before.max)}}},
               {"edge_mm_after", {{"min", m_to_mm(rm.after.min)}, {"mean", m_to_mm(rm.after.mean)}, {"max", m_to_mm(rm.after.max)}}}};
     j.update(geometry_json(rm.mesh));
+    std::cout << j.dump(2) << '\n';
+  }
+  return kExitSuccess;
+}
+
+json quality_json(const mesh::TriangleQuality& q) {
+  return {{"min_angle_deg", q.min_angle_deg},       {"min_angle_p05_deg", q.min_angle_p05_deg},
+          {"min_angle_median_deg", q.min_angle_median_deg}, {"aspect_median", q.aspect_median},
+          {"aspect_p95", q.aspect_p95},             {"aspect_max", q.aspect_max},
+          {"faces_below_20_deg", q.below_20_deg}};
+}
+
+int run_decimate(const MeshCommand& c, const Context& context) {
+  if (c.faces.has_value() == c.ratio.has_value()) {
+    throw UsageError("mesh decimate: give --faces N or --ratio R (exactly one)");
+  }
+  const mesh::WriteMeshOptions w = write_options(c.output_unit, c.ascii);
+  mesh::mesh_format_from_extension(c.out);
+  check_output_path(c.out, c.force);
+  const mesh::ReadMeshResult r = load_mesh(c.input, c.unit);
+  mesh::DecimateOptions o;
+  o.method = mesh::decimation_method_from_string(c.method);
+  o.target_faces = c.faces;
+  o.ratio = c.ratio;
+  o.max_normal_deviation_deg = c.no_normal_guard ? std::nullopt : std::optional(c.max_normal_deviation_deg);
+  o.max_aspect_ratio = c.no_aspect_guard ? std::nullopt : std::optional(c.max_aspect_ratio);
+  mesh::DecimateResult d;
+  try {
+    d = mesh::decimate(r.mesh.vertices, r.mesh.faces, o);
+  } catch (const InputError& e) {
+    throw InputError(c.input + ": " + e.what());
+  }
+  d.mesh.name = r.mesh.name;
+  const mesh::MeshCheck check = mesh::check_mesh(d.mesh);
+  mesh::write_mesh(d.mesh, c.out, w);
+  print_warnings(context.globals, r.warnings);
+  print_note(context.globals, "decimated " + c.input + " (" + mesh::to_string(o.method) + "): " +
+                                  std::to_string(d.input_faces) + " -> " +
+                                  std::to_string(d.mesh.num_faces()) + " faces (target " +
+                                  std::to_string(d.target_faces) + ", " +
+                                  mesh::to_string(d.stopped_by) + ") in " + fixed(d.seconds, 3) + " s");
+  print_note(context.globals, "wrote " + c.out + ": " + check.summary);
+  if (c.json) {
+    json j = {{"input", c.input},
+              {"output", c.out},
+              {"method", mesh::to_string(o.method)},
+              {"input_vertices", d.input_vertices},
+              {"input_faces", d.input_faces},
+              {"target_faces", d.target_faces},
+              {"collapses", d.collapses},
+              {"stopped_by", mesh::to_string(d.stopped_by)},
+              {"seconds", d.seconds},
+              {"quality_before", quality_json(mesh::triangle_quality(r.mesh.vertices, r.mesh.faces))},
+              {"quality_after", quality_json(mesh::triangle_quality(d.mesh.vertices, d.mesh.faces))},
+              {"check", check_json(check)}};
+    if (o.method == mesh::DecimationMethod::openmesh) {
+      j["guards"] = {{"max_normal_deviation_deg", o.max_normal_deviation_deg ? json(*o.max_normal_deviation_deg) : json()},
+                     {"max_aspect_ratio", o.max_aspect_ratio ? json(*o.max_aspect_ratio) : json()}};
+      j["blocked_collapses"] = {{"topology", d.blocked.by_topology}, {"normal", d.blocked.by_normal},
+                                {"aspect", d.blocked.by_aspect}, {"legal", d.blocked.legal}};
+    }
+    if (c.hausdorff) {
+      const compare::HausdorffDistances h = compare::hausdorff_distances(d.mesh, r.mesh);
+      j["hausdorff_mm"] = {{"output_to_input", m_to_mm(h.a_to_b)}, {"input_to_output", m_to_mm(h.b_to_a)},
+                           {"symmetric", m_to_mm(h.symmetric)}, {"error_bound", m_to_mm(h.error_bound)}};
+    }
+    j.update(geometry_json(d.mesh));
     std::cout << j.dump(2) << '\n';
   }
   return kExitSuccess;
@@ -534,6 +614,10 @@ void register_mesh_commands(CLI::App& app, Context& context) {
         ->capture_default_str();
     cmd->add_option("--target-faces", c->target_faces, "Decimate the isosurface to about N faces")
         ->check(CLI::Range(Eigen::Index(4), Eigen::Index(1) << 40));
+    cmd->add_option("--decimation", c->decimation,
+                    "Decimater for --target-faces: openmesh (guarded half-edge collapses) or vtk")
+        ->check(CLI::IsMember({"openmesh", "vtk"}))
+        ->capture_default_str();
     cmd->add_option("--edge-length", c->edge_length_mm, "Isotropic remeshing target edge length, mm")
         ->check(CLI::PositiveNumber);
     cmd->add_option("--unit", c->unit, "Unit of a surface input: mm, cm or m (default: inferred)")
@@ -553,8 +637,8 @@ void register_mesh_commands(CLI::App& app, Context& context) {
     });
   }
 
-  CLI::App* group = app.add_subcommand("mesh", "Surface meshes: check, repair, remesh, convert, "
-                                               "tetrahedralize, register");
+  CLI::App* group = app.add_subcommand("mesh", "Surface meshes: check, repair, remesh, decimate, "
+                                               "convert, tetrahedralize, register");
   group->require_subcommand(1);
   auto add = [&](const char* name, const char* help, bool writes,
                  int (*run)(const MeshCommand&, const Context&)) {
@@ -595,6 +679,31 @@ void register_mesh_commands(CLI::App& app, Context& context) {
         ->capture_default_str();
     cmd->add_flag("--no-sharp-edges", o->no_sharp_edges,
                   "Let creases (dihedral angle over 30 degrees) be smoothed away");
+    cmd->add_flag("--json", o->json, "Print a JSON report on stdout");
+  }
+  {
+    auto [cmd, o] = add("decimate", "Quadric decimation to a face count (OpenMesh with normal-flip "
+                                    "and aspect-ratio guards, or VTK)", true, run_decimate);
+    cmd->add_option("-o,--output", o->out, "Mesh to write")->required();
+    auto* faces = cmd->add_option("--faces", o->faces, "Target face count")
+                      ->check(CLI::Range(Eigen::Index(1), Eigen::Index(1) << 40));
+    auto* ratio = cmd->add_option("--ratio", o->ratio, "Target as a fraction of the input's faces, (0, 1]")
+                      ->check(CLI::Range(1e-9, 1.0));
+    faces->excludes(ratio);
+    cmd->add_option("--method", o->method, "openmesh or vtk")
+        ->check(CLI::IsMember({"openmesh", "vtk"}))
+        ->capture_default_str();
+    cmd->add_option("--max-normal-deviation", o->max_normal_deviation_deg,
+                    "OpenMesh: largest turn of a face normal per collapse, degrees, (0, 180)")
+        ->check(CLI::Range(1e-6, 179.999))
+        ->capture_default_str();
+    cmd->add_option("--max-aspect-ratio", o->max_aspect_ratio,
+                    "OpenMesh: worst triangle allowed (longest edge / its height), > 1.1547")
+        ->check(CLI::Range(1.1548, 1e6))
+        ->capture_default_str();
+    cmd->add_flag("--no-normal-guard", o->no_normal_guard, "OpenMesh: no normal-flip guard");
+    cmd->add_flag("--no-aspect-guard", o->no_aspect_guard, "OpenMesh: no aspect-ratio guard");
+    cmd->add_flag("--hausdorff", o->hausdorff, "With --json: Hausdorff distances to the input (CGAL)");
     cmd->add_flag("--json", o->json, "Print a JSON report on stdout");
   }
   {

@@ -245,6 +245,11 @@ MriImportResult import_volume(const mesh::Volume& volume, const MriImportOptions
     pr["raw_faces"] = s.num_raw_faces;
     pr["components"] = {{"found", s.num_components}, {"kept", s.num_components_kept}};
     pr["faces_after_smoothing_and_decimation"] = s.mesh.num_faces();
+    if (s.decimation_stop) {
+      pr["decimation"] = {{"method", mesh::to_string(o.extract.decimation.method)},
+                          {"target_faces", *o.extract.target_faces},
+                          {"stopped_by", mesh::to_string(*s.decimation_stop)}};
+    }
     const double from = 0.2 + 0.8 * double(i) / double(specs.size());
     const double to = 0.2 + 0.8 * double(i + 1) / double(specs.size());
     MriImportPart part = with_context(volume.name + ": ", [&] {

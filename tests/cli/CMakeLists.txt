@@ -264,7 +264,7 @@ endforeach()
 # ---- mri-import and mesh tools (tests/cli/mesh_cli_test.sh; cases needing ../shared/data skip
 # inside the script when it is absent) --------------------------------------------------------
 foreach(case mri_import_labels mri_import_head mri_import_surface bad_inputs mesh_tools
-        mesh_register mesh_tetrahedralize)
+        mesh_register mesh_tetrahedralize mesh_decimate)
   add_test(NAME cli_mesh_${case}
     COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/mesh_cli_test.sh" $<TARGET_FILE:artimate>
             "${_work}/mesh_${case}" "${ARTIMATE_SHARED_DATA}" ${case})

@@ -218,6 +218,45 @@ mesh_tetrahedralize)
   nothing_written t.vtu
   expect_error 2 "[.]vtu" "$exe" mesh tetrahedralize tri.obj -o t.obj
   ;;
+mesh_decimate)
+  # Bad input needs no shared data: a non-manifold edge, usage errors.
+  printf 'v 0 0 0\nv 0.05 0 0\nv 0 0.05 0\nv 0 -0.05 0\nv 0 0 0.05\nf 1 2 3\nf 2 1 4\nf 1 2 5\n' > nm.obj
+  expect_error 1 "nm.obj: decimation [(]OpenMesh[)] needs an oriented manifold surface: 1 edges used by three" \
+    "$exe" mesh decimate nm.obj -o d.obj --faces 2
+  nothing_written d.obj
+  expect_error 2 "--faces N or --ratio R" "$exe" mesh decimate nm.obj -o d.obj
+  expect_error 2 "excludes" "$exe" mesh decimate nm.obj -o d.obj --faces 2 --ratio 0.5
+  expect_error 2 "--ratio" "$exe" mesh decimate nm.obj -o d.obj --ratio 1.5
+  expect_error 2 "--method" "$exe" mesh decimate nm.obj -o d.obj --ratio 0.5 --method pmp
+  nothing_written d.obj
+  need_shared
+  tongue="$shared/models/artisynth/badintongue.obj"
+  "$exe" mesh decimate "$tongue" -o half.ply --ratio 0.5 --json --hausdorff > d.json 2> err.txt \
+    || fail "decimate: $(cat err.txt)"
+  grep -q "decimated .*736 -> 36[78] faces (target 368, target reached)" err.txt || fail "note: $(cat err.txt)"
+  python3 - <<'PY' || fail "decimate json"
+import json
+j = json.load(open("d.json"))
+assert j["method"] == "openmesh" and j["input_faces"] == 736 and j["target_faces"] == 368, j
+assert j["faces"] in (367, 368) and j["stopped_by"] == "target reached", j
+assert j["check"]["ok"], j["check"]
+assert 0 < j["hausdorff_mm"]["symmetric"] < 4.0, j["hausdorff_mm"]  # measured 3.06
+assert j["quality_after"]["aspect_max"] <= 10.0 * (1 + 1e-6) or j["quality_after"]["aspect_max"] <= j["quality_before"]["aspect_max"], j
+assert j["blocked_collapses"]["legal"] > 0, j
+PY
+  "$exe" mesh check half.ply > out.txt || fail "decimated tongue fails the check: $(cat out.txt)"
+  "$exe" -q mesh decimate "$tongue" -o v.obj --faces 200 --method vtk --json > v.json || fail "vtk decimate"
+  python3 -c "import json; j=json.load(open('v.json')); assert j['method']=='vtk' and 190<=j['faces']<=210, j" \
+    || fail "vtk json"
+  # mri-import with either decimater reports which one ran.
+  label_volume seg.mha
+  for m in openmesh vtk; do
+    "$exe" -q mri-import seg.mha --label 1 --target-faces 300 --decimation $m -o $m.obj --json $m.json \
+      || fail "mri-import --decimation $m"
+    python3 -c "import json,sys; p=json.load(open('$m.json'))['parts'][0]; assert p['decimation']['method']=='$m' and p['check']['ok'], p" \
+      || fail "mri-import report ($m)"
+  done
+  ;;
 *)
   fail "unknown case $case"
   ;;
