@@ -1,5 +1,8 @@
 # artimate_add_library(NAME SOURCES ... [DEPS ...]) adds artimate_NAME and the
-# artimate::NAME alias, with the repository root as include directory.
+# artimate::NAME alias, with the repository root as include directory. Installed: the
+# library (export set ArtimateTargets) and the folder's public headers under
+# include/artimate/<folder>/, so that `#include "mesh/surface_mesh.h"` reads the same in the
+# source tree and against an install (headers named *_detail.h stay private).
 function(artimate_warnings target)
   if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
     target_compile_options(${target} PRIVATE -Wall -Wextra)
@@ -24,4 +27,8 @@ function(artimate_add_library name)
   install(TARGETS artimate_${name} EXPORT ArtimateTargets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
           LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  file(RELATIVE_PATH folder "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}")
+  install(DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/"
+          DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/artimate/${folder}"
+          FILES_MATCHING PATTERN "*.h" PATTERN "*_detail.h" EXCLUDE)
 endfunction()

@@ -216,3 +216,35 @@ artimate_add_gtest(compare_tests
 
 # COLLADA/glTF checks by other programs: xmllint, assimp, glTF validator, Blender (export_*).
 add_subdirectory(export)
+
+# The installed library from outside: `cmake --install` into a scratch prefix, then
+# tests/consumer (its own project, find_package(Artimate)) is configured, built and run on an
+# EMA file; it compiles the embedded default (tests/consumer/run.cmake).
+if(CMAKE_CXX_COMPILER_LAUNCHER)
+  set(_consumer_launcher "${CMAKE_CXX_COMPILER_LAUNCHER}")
+else()
+  find_program(ARTIMATE_CCACHE ccache)
+  set(_consumer_launcher "${ARTIMATE_CCACHE}")
+  if(NOT ARTIMATE_CCACHE)
+    set(_consumer_launcher "")
+  endif()
+endif()
+set(_consumer_build_type "${CMAKE_BUILD_TYPE}")
+if(NOT _consumer_build_type)
+  set(_consumer_build_type Release)
+endif()
+add_test(NAME consumer_install
+  COMMAND ${CMAKE_COMMAND}
+    -DBUILD_DIR=${PROJECT_BINARY_DIR}
+    -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer-work
+    -DEMA=${ARTIMATE_SHARED_DATA}/ema/rticulate/0025.pos
+    "-DGENERATOR=${CMAKE_GENERATOR}"
+    -DCXX=${CMAKE_CXX_COMPILER} -DC=${CMAKE_C_COMPILER}
+    -DBUILD_TYPE=${_consumer_build_type}
+    "-DLAUNCHER=${_consumer_launcher}"
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+set_tests_properties(consumer_install PROPERTIES LABELS "install" TIMEOUT 300)
+if(NOT EXISTS "${ARTIMATE_SHARED_DATA}/ema/rticulate/0025.pos")
+  set_tests_properties(consumer_install PROPERTIES DISABLED TRUE)
+endif()
