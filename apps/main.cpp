@@ -7,10 +7,13 @@
 #include <CLI/CLI.hpp>
 
 #include "core/error.h"
+#include "core/limits.h"
 
 #include <algorithm>
 #include <exception>
 #include <iostream>
+#include <new>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -90,6 +93,15 @@ int run(int argc, char** argv) {
   Context context;
   app.add_flag("-q,--quiet", context.globals.quiet,
                "No notes or progress on stderr (errors are still printed)");
+  // The limit readers check declared sizes against (core/limits.h); also ARTIMATE_MEMORY_LIMIT.
+  app.add_option_function<std::string>(
+         "--memory-limit",
+         [](const std::string& size) {
+           artimate::set_memory_limit_bytes(artimate::parse_memory_size(size));
+         },
+         "Largest allocation a file's declared sizes may ask for (e.g. 16G, 512M; default: "
+         "8G or half the memory)")
+      ->type_name("SIZE");
   app.fallthrough(); // --quiet may follow the subcommand name
   app.require_subcommand(1);
   for (Registration registration : kRegistrations) {
@@ -130,6 +142,15 @@ int run(int argc, char** argv) {
   } catch (const artimate::OutputExistsError& e) {
     // The library does not know the flag that replaces outputs; every command calls it --force.
     print_error(e.path().string() + ": already exists (use --force to replace it)");
+    return kExitFailure;
+  } catch (const std::bad_alloc&) {
+    // A reader that sized its allocation would have refused; say what to do, not "std::bad_alloc".
+    print_error("out of memory: an input needs more than this machine can give (declared sizes "
+                "are checked against " + artimate::format_bytes(double(artimate::memory_limit_bytes())) +
+                ", see --memory-limit)");
+    return kExitFailure;
+  } catch (const std::length_error& e) {
+    print_error(std::string("an input declares a size too large to allocate (") + e.what() + ")");
     return kExitFailure;
   } catch (const std::exception& e) {
     // FormatError, IoError, InputError, ... already say "<file>[:<line>]: <message>".

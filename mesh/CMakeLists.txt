@@ -9,6 +9,7 @@ find_library(TETGEN_LIBRARY tet REQUIRED)
 # CGAL ships a FindOpenMesh.cmake that shadows OpenMesh's own config; ask for the config.
 # Global, so that tests (an independent reader/writer) and later mesh/ code can link it.
 find_package(OpenMesh REQUIRED CONFIG)
+find_package(ZLIB REQUIRED) # gzip-compressed NIfTI headers (volume_header.cpp)
 set_target_properties(OpenMeshCore OpenMeshTools PROPERTIES IMPORTED_GLOBAL TRUE)
 
 artimate_add_library(mesh
@@ -32,10 +33,11 @@ artimate_add_library(mesh
     tetrahedralize.cpp
     tet_measures.cpp
     mri_volume.cpp
+    volume_header.cpp
     repair.cpp
     landmarks.cpp
   DEPS artimate::core
-  PRIVATE_DEPS CGAL::CGAL ${TETGEN_LIBRARY} OpenMeshCore OpenMeshTools
+  PRIVATE_DEPS ZLIB::ZLIB CGAL::CGAL ${TETGEN_LIBRARY} OpenMeshCore OpenMeshTools
     VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel VTK::IOXML VTK::IOLegacy
     VTK::IOImage VTK::ImagingCore VTK::ImagingGeneral VTK::FiltersCore VTK::FiltersGeneral
     VTK::FiltersModeling)

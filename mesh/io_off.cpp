@@ -150,7 +150,7 @@ ParsedMesh read_off(std::string_view bytes, const std::filesystem::path& file) {
                                  "face starts with '" + std::string(line.tokens[0]) +
                                      "', expected its vertex count (3 or more)");
     }
-    if (static_cast<std::int64_t>(line.tokens.size()) < *n + 1) {
+    if (static_cast<std::uint64_t>(*n) >= line.tokens.size()) { // *n + 1 could overflow
       throw FormatError::at_line(file, line.number,
                                  "face declares " + std::to_string(*n) + " vertices but lists " +
                                      std::to_string(line.tokens.size() - 1));

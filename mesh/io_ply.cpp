@@ -3,6 +3,7 @@
 // `vertex_index`) list; other elements and properties are read past and ignored.
 
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/text.h"
 #include "mesh/io_formats.h"
 
@@ -341,6 +342,16 @@ ParsedMesh read_ply(std::string_view bytes, const std::filesystem::path& file) {
   }
   if (vertex_element->count > std::numeric_limits<int>::max()) {
     throw FormatError(file, "too many vertices (" + std::to_string(vertex_element->count) + ")");
+  }
+
+  // Items with properties consume bytes as they are read, so a truncated body ends the loop;
+  // an element without properties consumes nothing and could declare 2^40 items of nothing.
+  const std::uint64_t body_bytes = bytes.size() - pos;
+  for (const Element& e : elements) {
+    if (e.properties.empty()) {
+      require_file_holds(file, "'" + e.name + "' elements (without properties)",
+                         static_cast<std::uint64_t>(e.count), 1, body_bytes);
+    }
   }
 
   // --- body ---

@@ -9,6 +9,8 @@
 // header). Truncated files and malformed XML are reported as FormatError.
 
 #include "core/error.h"
+#include "core/limits.h"
+#include "core/text.h"
 #include "mesh/io_formats.h"
 #include "mesh/vtk_detail.h"
 
@@ -24,6 +26,7 @@
 #include <vtkXMLPolyDataWriter.h>
 
 #include <cmath>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -110,6 +113,22 @@ ParsedMesh read_vtp(std::string_view bytes, const std::filesystem::path& file) {
   if (tag.find("type=\"PolyData\"") == std::string_view::npos) {
     throw FormatError(file, "VTK XML file is not PolyData (" + std::string(tag.substr(0, 80)) +
                                 "...); expected type=\"PolyData\"");
+  }
+  // The pieces' declared counts against the memory limit before VTK allocates them (data
+  // compressed with zlib can be far smaller than what it declares, so not the file's size).
+  const std::string_view xml = bytes.substr(0, bytes.find("<AppendedData"));
+  for (const char* attribute :
+       {"NumberOfPoints", "NumberOfVerts", "NumberOfLines", "NumberOfStrips", "NumberOfPolys"}) {
+    const std::string key = std::string(attribute) + "=\"";
+    for (std::size_t at = xml.find(key); at != std::string_view::npos; at = xml.find(key, at)) {
+      at += key.size();
+      const auto n = parse_int(xml.substr(at, xml.find('"', at) - at));
+      if (n && *n > 0) {
+        // A point is 3 doubles in VTK and in the mesh; a cell at least an offset and 3 ids.
+        require_allocation(file, attribute, static_cast<std::uint64_t>(*n),
+                           std::strcmp(attribute, "NumberOfPoints") == 0 ? 48 : 32);
+      }
+    }
   }
   SilentVtk silent;
   vtkNew<vtkXMLPolyDataReader> reader;

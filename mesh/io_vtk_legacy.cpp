@@ -64,6 +64,8 @@ std::string upper(std::string_view s) {
   return out;
 }
 
+constexpr double kMaxExactInteger = 9007199254740992.0; // 2^53
+
 /// Sequential access to the file: lines for keywords, tokens for ASCII values, raw bytes
 /// for BINARY values; it knows the current line and byte offset for messages.
 class Cursor {
@@ -116,6 +118,12 @@ public:
                                  std::string(what) + " '" + std::string(t) + "' is not " +
                                      (type.is_float ? "a finite number" : "an integer"));
     }
+    // Integers are carried as doubles and later as int64: beyond 2^53 neither is exact, and
+    // converting a larger double to int64 is undefined.
+    if (!type.is_float && std::abs(*v) > kMaxExactInteger) {
+      throw FormatError::at_line(file_, line_,
+                                 std::string(what) + " '" + std::string(t) + "' is out of range");
+    }
     return *v;
   }
 
@@ -150,7 +158,13 @@ public:
     if (type.is_signed && type.size < 8 && (u >> (8 * type.size - 1)) != 0) {
       u |= ~std::uint64_t{0} << (8 * type.size); // sign-extend
     }
-    return static_cast<double>(static_cast<std::int64_t>(u));
+    const double v = type.is_signed ? static_cast<double>(static_cast<std::int64_t>(u))
+                                    : static_cast<double>(u);
+    if (std::abs(v) > kMaxExactInteger) {
+      throw FormatError::at_byte(file_, static_cast<std::int64_t>(pos_ - type.size),
+                                 std::string(what) + " " + std::to_string(v) + " is out of range");
+    }
+    return v;
   }
 
   /// After a binary block VTK writes a newline before the next keyword.
@@ -319,7 +333,8 @@ ParsedMesh read_vtk_legacy(std::string_view bytes, const std::filesystem::path& 
         std::int64_t read = 0;
         for (std::int64_t c = 0; c < a; ++c) {
           const auto n = static_cast<std::int64_t>(value(binary ? int32 : index_type, "cell size"));
-          if (n < 0 || read + 1 + n > b) {
+          // read ≤ b holds here; compare without forming read + 1 + n, which can overflow.
+          if (n < 0 || n > b - read - 1) {
             throw FormatError::at_line(file, cells.line,
                                        kw + " cell " + std::to_string(c) + " of size " +
                                            std::to_string(n) + " overruns the declared " +

@@ -6,6 +6,7 @@
 #include "core/file_io.h"
 #include "core/text.h"
 #include "mesh/measures.h"
+#include "mesh/volume_header.h"
 #include "mesh/vtk_detail.h"
 
 #include <vtkCellArray.h>
@@ -668,6 +669,8 @@ ReadVolumeResult read_volume(const std::filesystem::path& path, const ReadVolume
       throw IoError(file.string() + ": cannot be opened");
     }
   }
+  // Declared sizes against the file and the memory limit before VTK allocates them.
+  check_volume_file(file, format);
   return format == VolumeFormat::nifti ? read_nifti(file, options)
                                        : read_with_vtk(file, format, options);
 }

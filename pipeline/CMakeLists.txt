@@ -1,5 +1,5 @@
 artimate_add_library(pipeline
-  SOURCES bundle.cpp bundle_read.cpp compile.cpp config.cpp example.cpp frames.cpp reports.cpp tongue_tets.cpp audit.cpp
+  SOURCES bundle.cpp bundle_read.cpp manifest.cpp compile.cpp config.cpp example.cpp frames.cpp reports.cpp tongue_tets.cpp audit.cpp
     mri_import.cpp render.cpp
   DEPS artimate::core artimate::ema artimate::mesh artimate::model artimate::rig artimate::ik
        artimate::compare artimate::synth artimate::viz nlohmann_json::nlohmann_json

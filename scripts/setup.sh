@@ -21,7 +21,7 @@ packages=(
   libvtk9-dev mpi-default-dev
   # formats and configuration
   libgraphviz-dev graphviz libtinyxml2-dev libtinygltf-dev nlohmann-json3-dev
-  libtomlplusplus-dev libcli11-dev libfmt-dev libsndfile1-dev
+  libtomlplusplus-dev libcli11-dev libfmt-dev libsndfile1-dev zlib1g-dev
   # speech
   espeak-ng libespeak-ng-dev
   # offscreen rendering and tools used by tests

@@ -149,6 +149,7 @@ artimate_add_gtest(mesh_tests
     mesh/mri_volume_test.cpp
     mesh/repair_test.cpp
     mesh/landmarks_test.cpp
+    mesh/reader_limits_test.cpp
   DEPS artimate::mesh OpenMeshCore)
 # mri_volume_test writes NIfTI files with VTK's own writer (an independent implementation).
 find_package(MPI COMPONENTS C)
@@ -193,6 +194,7 @@ artimate_add_gtest(pipeline_tests
     pipeline/example_test.cpp
     pipeline/compile_test.cpp
     pipeline/bundle_read_test.cpp
+    pipeline/manifest_test.cpp
     pipeline/audit_test.cpp
     pipeline/mri_import_test.cpp
     pipeline/render_test.cpp

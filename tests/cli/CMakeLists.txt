@@ -299,3 +299,11 @@ foreach(case default artisynth open_tongue self_intersecting tetgen_failure bad_
   set_tests_properties(cli_audit_${case} PROPERTIES LABELS cli TIMEOUT 300 RESOURCE_LOCK xvfb
     SKIP_REGULAR_EXPRESSION "SKIPPED:")
 endforeach()
+
+# ---- declared sizes and damaged manifests (tests/cli/limits_cli_test.sh, issue 17) ----------
+foreach(case mri_nifti mri_metaimage mri_nrrd mesh_counts manifest)
+  add_test(NAME cli_limits_${case}
+    COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/limits_cli_test.sh" $<TARGET_FILE:artimate>
+            "${_work}/limits_${case}" ${case})
+  set_tests_properties(cli_limits_${case} PROPERTIES LABELS "cli;limits" TIMEOUT 120)
+endforeach()
