@@ -7,6 +7,7 @@
 #include "core/text.h"
 #include "mesh/decimate.h"
 #include "mesh/measures.h"
+#include "mesh/volume_header.h"
 #include "mesh/vtk_detail.h"
 
 #include <vtkCellArray.h>
@@ -640,6 +641,8 @@ ReadVolumeResult read_volume(const std::filesystem::path& path, const ReadVolume
       throw IoError(file.string() + ": cannot be opened");
     }
   }
+  // Declared sizes against the file and the memory limit before VTK allocates them.
+  check_volume_file(file, format);
   return format == VolumeFormat::nifti ? read_nifti(file, options)
                                        : read_with_vtk(file, format, options);
 }
