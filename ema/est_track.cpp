@@ -15,6 +15,13 @@
 // - Channels group into coils by suffix (track_layout.h); a channel that fits no coil
 //   pattern is a FormatError naming it, because a lone scalar is not a coil position and
 //   silently dropping data would hide it. "****" and unnamed channels are dropped.
+// - Carstens channels as m2ci-msp's artk writes them (`Ch1_X, Ch1_Y, Ch1_Z, Ch1_phi,
+//   Ch1_theta, Ch1_RMS, Ch1_Extra`): phi/theta are degrees, converted to unit vectors as the
+//   AG50x readers do (ema/orientation.h); Extra is kept as the recording's extra field.
+// - Binary byte order: the header's ByteOrder is checked against the data. When its time
+//   column is not a finite, increasing series (or break flags not 0/1) but the other order's
+//   is, the other order is used and metadata "est.byteorder_corrected" says so: converters
+//   have written big-endian data under "ByteOrder 01" (and the reverse).
 // - Units: a `LengthUnit` header key (written by Artimate) wins. Without it, 2-D tracks
 //   with plain `_x/_y` names are MOCHA-TIMIT, whose values are hundredths of a millimetre
 //   (Qin & Carreira-Perpinan's MOCHAtools divide them by 100 to get mm); everything else
@@ -24,6 +31,7 @@
 #include "core/text.h"
 #include "core/units.h"
 #include "ema/formats.h"
+#include "ema/orientation.h"
 #include "ema/track_layout.h"
 
 #include <charconv>
@@ -192,6 +200,27 @@ std::optional<float> parse_f32(std::string_view field) {
   return v;
 }
 
+/// Whether binary frames read in this byte order look like an EST track: finite times, each
+/// after the previous and below 10^7 s, break flags 0 or 1.
+bool plausible_frames(const char* p, std::size_t frames, std::size_t frame_bytes, bool breaks,
+                      bool little_endian) {
+  double previous = -std::numeric_limits<double>::infinity();
+  for (std::size_t f = 0; f < frames; ++f, p += frame_bytes) {
+    const double t = double(load_f32(p, little_endian));
+    if (!std::isfinite(t) || !(t > previous) || std::abs(t) > 1e7) {
+      return false;
+    }
+    previous = t;
+    if (breaks) {
+      const float flag = load_f32(p + 4, little_endian);
+      if (flag != 0.0f && flag != 1.0f) {
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
 struct UnitChoice {
   double divisor = 1000.0; // file value / divisor = metres
   std::string name = "mm";
@@ -241,6 +270,7 @@ Recording read_est(std::string_view bytes, const std::filesystem::path& file) {
     binary = datatype == "binary";
   }
   bool little_endian = true;
+  bool byteorder_corrected = false;
   std::string byteorder;
   bool byteorder_assumed = false;
   if (const auto it = header.keys.find("ByteOrder"); it != header.keys.end()) {
@@ -314,13 +344,16 @@ Recording read_est(std::string_view bytes, const std::filesystem::path& file) {
       extra_keys["est.header." + key] = entry.value;
     }
   }
-  const CoilLayout layout = group_coil_columns(names, [&](int column, const std::string& msg) {
-    if (column < 0) {
-      throw FormatError::at_line(file, header.end_line, "channels: " + msg);
-    }
-    throw FormatError::at_line(file, name_line[static_cast<std::size_t>(column)],
-                               "Channel_" + std::to_string(column) + ": " + msg);
-  });
+  const CoilLayout layout = group_coil_columns(
+      names,
+      [&](int column, const std::string& msg) {
+        if (column < 0) {
+          throw FormatError::at_line(file, header.end_line, "channels: " + msg);
+        }
+        throw FormatError::at_line(file, name_line[static_cast<std::size_t>(column)],
+                                   "Channel_" + std::to_string(column) + ": " + msg);
+      },
+      /*allow_carstens=*/true);
   const UnitChoice unit = choose_unit(header, layout, file);
 
   // Frames: time, optional break flag, then the channel values.
@@ -344,6 +377,11 @@ Recording read_est(std::string_view bytes, const std::filesystem::path& file) {
     is_break.resize(N);
     values.resize(N * C);
     const char* p = bytes.data() + header.data_start;
+    if (!plausible_frames(p, N, frame_bytes, breaks, little_endian) &&
+        plausible_frames(p, N, frame_bytes, breaks, !little_endian)) {
+      little_endian = !little_endian;
+      byteorder_corrected = true;
+    }
     for (std::size_t f = 0; f < N; ++f) {
       times[f] = double(load_f32(p, little_endian));
       resolution[f] = float32_resolution(times[f]);
@@ -454,6 +492,9 @@ Recording read_est(std::string_view bytes, const std::filesystem::path& file) {
   if (layout.has_rms) {
     rec.set_quality_kind(QualityKind::rms);
   }
+  if (layout.has_extra) {
+    rec.enable_extra();
+  }
   std::int64_t break_frames = 0;
   for (std::size_t r = 0; r < N; ++r) {
     const std::int64_t f = grid.frame_of_row[r];
@@ -479,11 +520,18 @@ Recording read_est(std::string_view bytes, const std::filesystem::path& file) {
           for (int a = 0; a < 3; ++a) {
             o[a] = double(values[r * C + static_cast<std::size_t>(coil.orientation[a])]);
           }
+        } else if (coil.angles[0] >= 0) {
+          o = angles_to_unit_vector(double(values[r * C + static_cast<std::size_t>(coil.angles[0])]),
+                                    double(values[r * C + static_cast<std::size_t>(coil.angles[1])]));
         }
         rec.orientation(f, c) = o;
       }
       if (layout.has_rms) {
         rec.quality(f, c) = coil.rms >= 0 ? values[r * C + static_cast<std::size_t>(coil.rms)]
+                                          : kNaNf;
+      }
+      if (layout.has_extra) {
+        rec.extra(f, c) = coil.extra >= 0 ? values[r * C + static_cast<std::size_t>(coil.extra)]
                                           : kNaNf;
       }
     }
@@ -498,6 +546,13 @@ Recording read_est(std::string_view bytes, const std::filesystem::path& file) {
   }
   if (byteorder_assumed) {
     meta["est.byteorder_assumed"] = "true";
+  }
+  if (byteorder_corrected) {
+    meta["est.byteorder_corrected"] = "true";
+    meta["est.byteorder_used"] = little_endian ? "01" : "10";
+  }
+  if (layout.has_angles) {
+    meta["layout"] = "angles";
   }
   meta["est.equalspace"] = equal_space ? "1" : "0";
   meta["est.breaks"] = std::to_string(break_frames);

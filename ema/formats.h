@@ -19,11 +19,12 @@ enum class Format {
   est_track, ///< Edinburgh Speech Tools track, ASCII or binary (read, write)
   ndi_tsv,   ///< NDI Wave export, tab-separated (read)
   table,     ///< plain CSV/TSV: time, then <coil>_x,<coil>_y,<coil>_z[...] (read, write)
+  mview_mat, ///< MVIEW .mat struct array, MATLAB v5 / v7.3 through libmatio (read; ema/mview.h)
 };
 
-/// "ag500", "ag501", "est", "ndi", "csv".
+/// "ag500", "ag501", "est", "ndi", "csv", "mview".
 std::string to_string(Format format);
-/// Parses the names above (also "tsv" → table, "pos" → ag501).
+/// Parses the names above (also "tsv" → table, "pos" → ag501, "mat" → mview).
 /// \throws InputError listing the accepted names.
 Format parse_format(std::string_view name);
 

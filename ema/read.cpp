@@ -1,6 +1,7 @@
 // Format names, detection from content, and the reading dispatcher.
 #include "ema/read.h"
 
+#include "ema/mview.h"
 #include "ema/pos_carstens.h"
 
 #include "core/error.h"
@@ -44,7 +45,8 @@ const char* kRecognised =
     "recognised formats: ag501 (.pos starting 'AG50xDATA_V00n'), est (starting "
     "'EST_File Track'), ndi (NDI Wave TSV, first line 'AudioTime...' with tabs), csv/tsv "
     "table (first line with <coil>_x columns separated by ',' or tabs), ag500 (headerless "
-    ".pos, size a multiple of channels × 7 float32, 336 bytes for 12 channels)";
+    ".pos, size a multiple of channels × 7 float32, 336 bytes for 12 channels), mview (MATLAB "
+    "v5/v7.3 .mat starting 'MATLAB 5.0 MAT-file' or 'MATLAB 7.3 MAT-file')";
 
 bool starts_with(std::string_view s, std::string_view prefix) {
   return s.size() >= prefix.size() && s.substr(0, prefix.size()) == prefix;
@@ -206,6 +208,9 @@ Format detect(std::string_view bytes, const std::filesystem::path& file, int ag5
   if (starts_with(bytes, kEstMagic)) {
     return Format::est_track;
   }
+  if (is_mat_file(bytes)) {
+    return Format::mview_mat;
+  }
   std::vector<Format> candidates; // in order of preference
   const auto line = text_first_line(bytes);
   if (line && starts_with(*line, kNdiStart) && line->find('\t') != std::string_view::npos) {
@@ -252,6 +257,8 @@ std::string to_string(Format format) {
     return "ndi";
   case Format::table:
     return "csv";
+  case Format::mview_mat:
+    return "mview";
   }
   return "unknown";
 }
@@ -273,8 +280,11 @@ Format parse_format(std::string_view name) {
   if (n == "csv" || n == "tsv" || n == "table") {
     return Format::table;
   }
+  if (n == "mview" || n == "mat") {
+    return Format::mview_mat;
+  }
   throw InputError("unknown EMA format '" + std::string(name) +
-                   "'; accepted: ag500, ag501 (or pos), est, ndi, csv (or tsv, table)");
+                   "'; accepted: ag500, ag501 (or pos), est, ndi, csv (or tsv, table), mview (or mat)");
 }
 
 Format detect_format(std::string_view bytes, const std::filesystem::path& file) {
@@ -302,6 +312,9 @@ Recording read_recording_bytes(std::string_view bytes, const std::filesystem::pa
   case Format::table:
     rec = read_table(bytes, file);
     break;
+  case Format::mview_mat:
+    rec = std::move(read_mview_bytes(bytes, file).recording);
+    break;
   }
   // Readers may name a variant (e.g. "tsv"); only fill the key where they did not.
   rec.metadata().emplace("format", to_string(format));
@@ -316,6 +329,9 @@ Recording read_recording(const std::filesystem::path& file, const ReadOptions& o
     }
   }
   const std::string bytes = read_file(file);
+  if (options.format == Format::mview_mat || (!options.format && is_mat_file(bytes))) {
+    return std::move(read_mview(file).recording); // libmatio reads the file itself
+  }
   return read_recording_bytes(bytes, file, options);
 }
 

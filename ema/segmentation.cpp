@@ -132,6 +132,16 @@ bool is_column_lab_line(std::string_view line) {
   return fields.size() >= 2 && parse_double(fields[0]) && parse_double(fields[1]);
 }
 
+/// "start,end,..." with numeric times and at least 3 fields, or the header "start,end,...".
+bool is_trans_line(std::string_view line) {
+  const auto fields = split(trim(line), ',');
+  if (fields.size() < 3) {
+    return false;
+  }
+  return (parse_double(trim(fields[0])) && parse_double(trim(fields[1]))) ||
+         (trim(fields[0]) == "start" && trim(fields[1]) == "end");
+}
+
 bool textgrid_is_short(const std::vector<std::string_view>& lines, std::size_t first) {
   if (lines[first].find("ooTextFile short") != std::string_view::npos) {
     return true;
@@ -216,6 +226,9 @@ SegmentationFormat detect_from_text(std::string_view text, const std::filesystem
     if (trim(line) == "#") {
       return SegmentationFormat::xwaves_lab;
     }
+  }
+  if (is_trans_line(head) || ext == "trans") {
+    return SegmentationFormat::mview_trans;
   }
   if (is_column_lab_line(head)) {
     return detect_column_unit(lines, file, first_line);
@@ -386,6 +399,7 @@ std::string to_string(SegmentationFormat format) {
   case SegmentationFormat::mocha_lab: return "mocha";
   case SegmentationFormat::textgrid_long: return "textgrid";
   case SegmentationFormat::textgrid_short: return "textgrid-short";
+  case SegmentationFormat::mview_trans: return "trans";
   }
   return "unknown";
 }
@@ -402,8 +416,9 @@ SegmentationFormat parse_segmentation_format(std::string_view name) {
   if (n == "mocha") return SegmentationFormat::mocha_lab;
   if (n == "textgrid" || n == "textgrid-long") return SegmentationFormat::textgrid_long;
   if (n == "textgrid-short") return SegmentationFormat::textgrid_short;
+  if (n == "trans" || n == "mview") return SegmentationFormat::mview_trans;
   throw InputError("unknown segmentation format " + in_quotes(name) +
-                   "; expected xwaves, htk, mocha, textgrid or textgrid-short");
+                   "; expected xwaves, htk, mocha, textgrid, textgrid-short or trans");
 }
 
 // ---- Dispatch ------------------------------------------------------------------------
@@ -431,6 +446,7 @@ Segmentation read_segmentation_bytes(std::string_view bytes, const std::filesyst
     return detail::read_column_lab(bytes, file, options, false, detected);
   case SegmentationFormat::textgrid_long:
   case SegmentationFormat::textgrid_short: return read_textgrid(bytes, file, options);
+  case SegmentationFormat::mview_trans: return read_mview_trans(bytes, file, options);
   }
   throw InputError("unknown segmentation format");
 }
@@ -443,6 +459,8 @@ std::string write_segmentation_bytes(const Segmentation& segmentation, Segmentat
   case SegmentationFormat::mocha_lab: return write_mocha_lab(segmentation, options);
   case SegmentationFormat::textgrid_long: return write_textgrid(segmentation, false);
   case SegmentationFormat::textgrid_short: return write_textgrid(segmentation, true);
+  case SegmentationFormat::mview_trans:
+    throw InputError("cannot write MVIEW .trans files (Artimate reads them); write .lab or .TextGrid");
   }
   throw InputError("unknown segmentation format");
 }

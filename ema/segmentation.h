@@ -86,9 +86,10 @@ enum class SegmentationFormat {
   mocha_lab,      ///< MOCHA-TIMIT: "start end label" with times in seconds
   textgrid_long,  ///< Praat TextGrid, (long) text form: "xmin = 0" ...
   textgrid_short, ///< Praat TextGrid, short text form: bare values
+  mview_trans,    ///< MVIEW/USC-TIMIT .trans: CSV start,end,phone,word,sentence,num (read)
 };
 
-/// "xwaves", "htk", "mocha", "textgrid", "textgrid-short".
+/// "xwaves", "htk", "mocha", "textgrid", "textgrid-short", "trans".
 std::string to_string(SegmentationFormat format);
 /// Parses the names above (also "lab" → xwaves, "textgrid-long" → textgrid_long).
 /// \throws InputError listing the accepted names.
@@ -156,6 +157,17 @@ void write_segmentation(const Segmentation& segmentation, const std::filesystem:
                         const SegmentationWriteOptions& options = {});
 
 // ---- Per-format readers and writers --------------------------------------------------
+
+/// \brief MVIEW / USC-TIMIT .trans (ema/segmentation_trans.cpp): one CSV row per phone,
+/// `start,end,phone,word,sentence,num` with times in seconds (an optional header row starting
+/// "start" is skipped; the sentence may contain commas, the last field is num). Three tiers:
+/// "phones" (one interval per row), "words" (consecutive rows with the same word and num
+/// merged; rows without a word left out) and "sentences" (consecutive rows with the same
+/// sentence merged). Fewer than 6 fields leave the later tiers without those rows.
+/// \throws FormatError at the line: fewer than 3 fields, non-numeric or backwards times, a
+/// row starting before the previous one ends.
+Segmentation read_mview_trans(std::string_view bytes, const std::filesystem::path& file,
+                              const SegmentationReadOptions& options = {});
 // Readers take the raw bytes (UTF-8, or UTF-16 with a byte-order mark) and build one fresh
 // Segmentation; writers validate first and return UTF-8 bytes.
 

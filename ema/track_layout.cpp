@@ -42,6 +42,12 @@ const char* field_suffix(CoilField f) {
     return "_oz";
   case CoilField::rms:
     return "_rms";
+  case CoilField::phi:
+    return "_phi";
+  case CoilField::theta:
+    return "_theta";
+  case CoilField::extra:
+    return "_extra";
   }
   return "";
 }
@@ -86,6 +92,7 @@ constexpr double kDoubleEps = 2.220446049250313e-16;
 std::optional<std::pair<std::string, CoilField>> split_coil_column(std::string_view name) {
   // Longer suffixes first, so that "T1_ox" is an orientation and not coil "T1_o", axis x.
   static const std::pair<const char*, CoilField> kSuffixes[] = {
+      {"_theta", CoilField::theta}, {"_extra", CoilField::extra}, {"_phi", CoilField::phi},
       {"_rms", CoilField::rms}, {"_px", CoilField::px}, {"_py", CoilField::py},
       {"_pz", CoilField::pz},   {"_ox", CoilField::ox}, {"_oy", CoilField::oy},
       {"_oz", CoilField::oz},   {"_x", CoilField::px},  {"_y", CoilField::py},
@@ -100,7 +107,8 @@ std::optional<std::pair<std::string, CoilField>> split_coil_column(std::string_v
   return std::nullopt;
 }
 
-CoilLayout group_coil_columns(const std::vector<std::string>& names, const ColumnFailure& fail) {
+CoilLayout group_coil_columns(const std::vector<std::string>& names, const ColumnFailure& fail,
+                              bool allow_carstens) {
   CoilLayout layout;
   std::map<std::string, std::size_t> coil_index;
   std::vector<int> first_column;
@@ -110,16 +118,23 @@ CoilLayout group_coil_columns(const std::vector<std::string>& names, const Colum
       continue;
     }
     const int column = static_cast<int>(i);
-    const auto split = split_coil_column(name);
+    auto split = split_coil_column(name);
+    if (split && !allow_carstens &&
+        (split->second == CoilField::phi || split->second == CoilField::theta ||
+         split->second == CoilField::extra)) {
+      split.reset();
+    }
     if (!split) {
       fail(column, "'" + name +
                        "' does not name a coil field; expected <coil>_x, _y, _z (or _px, _py, "
-                       "_pz), <coil>_ox, _oy, _oz or <coil>_rms");
+                       "_pz), <coil>_ox, _oy, _oz" +
+                       std::string(allow_carstens ? ", <coil>_phi, _theta, <coil>_extra" : "") +
+                       " or <coil>_rms");
       continue;
     }
     const auto [it, inserted] = coil_index.emplace(split->first, layout.coils.size());
     if (inserted) {
-      layout.coils.push_back(CoilColumns{split->first, {{-1, -1, -1}}, {{-1, -1, -1}}, -1});
+      layout.coils.push_back(CoilColumns{split->first, {{-1, -1, -1}}, {{-1, -1, -1}}, -1, {{-1, -1}}, -1});
       first_column.push_back(column);
     }
     CoilColumns& coil = layout.coils[it->second];
@@ -140,6 +155,15 @@ CoilLayout group_coil_columns(const std::vector<std::string>& names, const Colum
       break;
     case CoilField::rms:
       slot = &coil.rms;
+      break;
+    case CoilField::phi:
+      slot = &coil.angles[0];
+      break;
+    case CoilField::theta:
+      slot = &coil.angles[1];
+      break;
+    case CoilField::extra:
+      slot = &coil.extra;
       break;
     }
     if (*slot >= 0) {
@@ -181,7 +205,18 @@ CoilLayout group_coil_columns(const std::vector<std::string>& names, const Colum
       fail(first_column[k], "coil '" + coil.name +
                                 "' has only some of <coil>_ox, _oy, _oz; expected all three");
     }
-    layout.has_orientation = layout.has_orientation || orientation_count == 3;
+    const int angle_count = (coil.angles[0] >= 0 ? 1 : 0) + (coil.angles[1] >= 0 ? 1 : 0);
+    if (angle_count == 1) {
+      fail(first_column[k], "coil '" + coil.name + "' has only one of <coil>_phi, _theta; "
+                                "expected both");
+    }
+    if (angle_count == 2 && orientation_count == 3) {
+      fail(first_column[k], "coil '" + coil.name + "' has both _phi/_theta angles and "
+                                "_ox/_oy/_oz; expected one orientation");
+    }
+    layout.has_angles = layout.has_angles || angle_count == 2;
+    layout.has_extra = layout.has_extra || coil.extra >= 0;
+    layout.has_orientation = layout.has_orientation || orientation_count == 3 || angle_count == 2;
     layout.has_rms = layout.has_rms || coil.rms >= 0;
   }
   layout.dimensions = (layout.axes[0] && layout.axes[1] && layout.axes[2]) ? 3 : 2;

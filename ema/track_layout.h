@@ -21,12 +21,14 @@
 namespace artimate::ema {
 
 /// \brief What one column carries for its coil.
-enum class CoilField { px, py, pz, ox, oy, oz, rms };
+enum class CoilField { px, py, pz, ox, oy, oz, rms, phi, theta, extra };
 
 /// \brief Splits "<coil>_<suffix>" into the coil name and the field.
 ///
 /// Suffixes, matched case-insensitively: `_x _y _z` and `_px _py _pz` (position),
-/// `_ox _oy _oz` (orientation unit vector), `_rms` (Carstens RMS).
+/// `_ox _oy _oz` (orientation unit vector), `_rms` (Carstens RMS), and the Carstens fields
+/// `_phi _theta` (orientation angles, degrees) and `_extra` that m2ci-msp's artk writes
+/// (`Ch1_X, Ch1_Y, Ch1_Z, Ch1_phi, Ch1_theta, Ch1_RMS, Ch1_Extra`).
 /// \return nullopt when the name has none of these suffixes or the coil part is empty.
 std::optional<std::pair<std::string, CoilField>> split_coil_column(std::string_view name);
 
@@ -36,6 +38,8 @@ struct CoilColumns {
   std::array<int, 3> position{{-1, -1, -1}};   ///< x, y, z columns
   std::array<int, 3> orientation{{-1, -1, -1}};///< ox, oy, oz columns
   int rms = -1;                                ///< RMS column
+  std::array<int, 2> angles{{-1, -1}};         ///< phi, theta columns (degrees)
+  int extra = -1;                              ///< Carstens extra column
 };
 
 /// \brief Columns grouped into coils.
@@ -45,6 +49,8 @@ struct CoilLayout {
   int dimensions = 3;                    ///< 3, or 2 when one position axis is absent
   bool has_orientation = false;          ///< some coil has _ox/_oy/_oz
   bool has_rms = false;                  ///< some coil has _rms
+  bool has_angles = false;               ///< some coil has _phi and _theta (orientation)
+  bool has_extra = false;                ///< some coil has _extra
   bool has_p_suffix = false;             ///< positions were named _px/_py/_pz (mngu0 style)
 };
 
@@ -55,9 +61,12 @@ using ColumnFailure = std::function<void(int column, const std::string& message)
 ///
 /// Empty names are skipped (dropped channels). Every other name must split with
 /// `split_coil_column`; each coil needs at least two position axes, and all coils the same
-/// ones; orientation, when present for a coil, needs all three components.
+/// ones; orientation, when present for a coil, needs all three components (or both angles).
+/// \param allow_carstens accept `_phi`, `_theta` and `_extra` (readers that convert them);
+///        otherwise they are unknown names
 /// \param fail reports unknown names, duplicates, incomplete coils and "no coils at all"
-CoilLayout group_coil_columns(const std::vector<std::string>& names, const ColumnFailure& fail);
+CoilLayout group_coil_columns(const std::vector<std::string>& names, const ColumnFailure& fail,
+                              bool allow_carstens = false);
 
 /// \brief Splits a trailing unit in brackets off a column name: "TT_x[mm]" → ("TT_x", "mm"),
 /// "time [s]" → ("time", "s"); a name without brackets gives an empty unit.

@@ -53,8 +53,9 @@ void write_recording(const Recording& recording, const std::filesystem::path& fi
   }
   case Format::ag500_pos:
   case Format::ndi_tsv:
+  case Format::mview_mat:
     throw InputError(file.string() + ": cannot write " + to_string(format) +
-                     " files (Artimate reads AG500 and NDI Wave files but does not write "
+                     " files (Artimate reads AG500, NDI Wave and MVIEW files but does not write "
                      "them); " + kWritable);
   }
   write_file_atomic(file, bytes);

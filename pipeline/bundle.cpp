@@ -4,15 +4,18 @@
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/parallel.h"
+#include "ema/mview.h"
 #include "ema/trajectories.h"
 #include "ema/write.h"
 #include "pipeline/reports.h"
 #include "rig/collada.h"
 #include "rig/gltf.h"
 #include "rig/poser.h"
+#include "synth/audio.h"
 #include "viz/vtk_series.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <set>
 
@@ -59,6 +62,26 @@ std::string Bundle::where() const {
 }
 
 namespace {
+
+/// The AUDIO channel of an MVIEW .mat session as a float32 WAV. MVIEW stores samples as
+/// doubles, either in [-1, 1] or on the 16-bit integer scale; the latter are scaled to [-1, 1].
+void write_mview_audio(const fs::path& mat, const fs::path& wav) {
+  ema::MviewSession s = ema::read_mview(mat);
+  if (s.audio.empty()) {
+    throw InputError(mat.string() + ": the MVIEW session has no AUDIO channel to write as audio.wav");
+  }
+  float peak = 0.0f;
+  for (float v : s.audio) {
+    peak = std::max(peak, std::abs(v));
+  }
+  const float scale = peak <= 1.0f ? 1.0f : peak <= 32768.0f ? 1.0f / 32768.0f : 1.0f / peak;
+  for (float& v : s.audio) {
+    v *= scale;
+  }
+  synth::WavOptions o;
+  o.format = synth::SampleFormat::float32;
+  synth::write_wav(wav, s.audio, static_cast<int>(std::lround(s.audio_rate_hz)), o);
+}
 
 /// A part name as a file-name stem: letters, digits, '-' and '_' kept, anything else '_',
 /// so a name like "upper teeth" or "a/b" cannot escape vtk/ or need quoting.
@@ -248,7 +271,10 @@ std::vector<std::string> write_bundle(const Bundle& b, const fs::path& dir,
           ema::write_segmentation(*b.segmentation, tmp / "segmentation.lab", o);
           files.push_back("segmentation.lab");
         }
-        if (!b.audio.empty()) {
+        if (!b.audio.empty() && ema::is_mat_file(read_file(b.audio).substr(0, 128))) {
+          write_mview_audio(b.audio, tmp / "audio.wav");
+          files.push_back("audio.wav");
+        } else if (!b.audio.empty()) {
           write_file_atomic(tmp / "audio.wav", read_file(b.audio));
           files.push_back("audio.wav");
         }

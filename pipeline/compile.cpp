@@ -537,6 +537,8 @@ Bundle produce(const Config& config, const ProgressCallback& progress) {
   report(progress, "reading", 0.0);
   Inputs in = read_inputs(config);
   const CoilPlan plan = plan_coils(config, in);
+  // An MVIEW session carries its audio: it becomes audio.wav unless media.audio is given.
+  const bool has_mview_audio = in.recording.metadata().count("mview.audio_samples") > 0;
 
   report(progress, "preprocessing", 0.1);
   ema::PreprocessResult pre = ema::preprocess(std::move(in.recording), preprocess_options(config));
@@ -581,6 +583,9 @@ Bundle produce(const Config& config, const ProgressCallback& progress) {
   b.coils = std::move(targets.coil_points);
   b.segmentation = std::move(in.segmentation);
   b.audio = config.media.audio;
+  if (b.audio.empty() && has_mview_audio) {
+    b.audio = config.ema.file;
+  }
 
   ProductionRecord& r = b.production.emplace();
   r.config = config;

@@ -27,6 +27,8 @@ packages=(
   # offscreen rendering and tools used by tests
   xvfb xauth libgl1-mesa-dri blender assimp-utils libxml2-utils opencollada-tools sox
   python3-numpy # Blender's bundled glTF importer needs it (tests/export blender tests)
+  # Python module (python/), MVIEW .mat corpora, corpus workflow (workflow/)
+  pybind11-dev python3-dev python3-pytest python3-pandas python3-scipy libmatio-dev snakemake
 )
 
 missing=()

@@ -26,6 +26,7 @@ artimate_add_gtest(ema_tests
     ema/pos_test.cpp
     ema/orientation_test.cpp
     ema/est_test.cpp
+    ema/est_artk_test.cpp
     ema/ndi_test.cpp
     ema/table_test.cpp
     ema/channel_map_test.cpp
@@ -34,6 +35,11 @@ artimate_add_gtest(ema_tests
     ema/filter_test.cpp
     ema/segmentation_test.cpp
   DEPS artimate::ema)
+
+# MVIEW .mat sessions: the tests write their files with libmatio.
+if(TARGET PkgConfig::MATIO)
+  artimate_add_gtest(mview_tests SOURCES ema/mview_test.cpp DEPS artimate::ema PkgConfig::MATIO)
+endif()
 
 # viz: rendering needs an X server, so the test binary runs under `xvfb-run -a` as one CTest
 # per test (gtest_discover_tests cannot wrap the command). PNGs are decoded with zlib only.
