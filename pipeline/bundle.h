@@ -141,7 +141,9 @@ struct Bundle {
   rig::SurfacePointBinding virtual_coil_binding;
 
   std::optional<ema::Segmentation> segmentation;
-  std::filesystem::path audio;       ///< a .wav file (copied as audio.wav); empty: none
+  /// A .wav file (copied as audio.wav), or an MVIEW .mat session whose AUDIO channel
+  /// write_bundle() writes as audio.wav (float32); empty: none.
+  std::filesystem::path audio;
   std::optional<ProductionRecord> production; ///< set by produce(), not by load_bundle()
   std::vector<std::string> warnings; ///< sentences for the user (unit inference, gaps, ...)
 
