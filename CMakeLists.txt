@@ -36,6 +36,7 @@ add_subdirectory(ik)
 add_subdirectory(compare)
 add_subdirectory(viz)
 add_subdirectory(pipeline)
+add_subdirectory(web)
 add_subdirectory(apps)
 
 if(ARTIMATE_BUILD_TESTS OR ARTIMATE_BUILD_FUZZ)

@@ -9,12 +9,14 @@ add_executable(artimate
   compile_commands.cpp
   audit_commands.cpp
   mesh_commands.cpp
-  render_commands.cpp)
+  render_commands.cpp
+  web_commands.cpp)
 target_include_directories(artimate PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/generated")
 target_link_libraries(artimate PRIVATE
   artimate::ema
   artimate::pipeline
   artimate::viz
+  artimate::web
   CLI11::CLI11
   nlohmann_json::nlohmann_json)
 target_compile_features(artimate PRIVATE cxx_std_17)

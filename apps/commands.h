@@ -33,4 +33,7 @@ void register_mesh_commands(CLI::App& app, Context& context);
 /// `artimate render BUNDLE` and `artimate view BUNDLE` (apps/render_commands.cpp).
 void register_render_commands(CLI::App& app, Context& context);
 
+/// `artimate web BUNDLE -o DIR [--serve]` (apps/web_commands.cpp).
+void register_web_commands(CLI::App& app, Context& context);
+
 } // namespace artimate::cli

@@ -27,6 +27,7 @@ constexpr Registration kRegistrations[] = {
     artimate::cli::register_audit_commands,
     artimate::cli::register_mesh_commands,
     artimate::cli::register_render_commands,
+    artimate::cli::register_web_commands,
 };
 
 /// Levenshtein distance, for "did you mean".

@@ -27,6 +27,8 @@ packages=(
   # offscreen rendering and tools used by tests
   xvfb xauth libgl1-mesa-dri blender assimp-utils libxml2-utils opencollada-tools sox
   python3-numpy # Blender's bundled glTF importer needs it (tests/export blender tests)
+  # the web viewer's browser tests (tests/web: headless Chromium, WebGL through SwiftShader)
+  chromium
 )
 
 missing=()
@@ -50,4 +52,11 @@ here="$(cd "$(dirname "$0")/.." && pwd)"
 if [ ! -d "$here/tools/node_modules/gltf-validator" ] && [ -f "$here/tools/package.json" ]; then
   (cd "$here/tools" && npm install --no-audit --no-fund --silent) || {
     echo "setup.sh: npm install of the glTF validator failed" >&2; exit 1; }
+fi
+
+# The web viewer (web/): three.js and esbuild, pinned by web/package-lock.json, bundled into the
+# `artimate` binary at build time; puppeteer-core drives the system Chromium in tests/web.
+if [ -f "$here/web/package-lock.json" ] && { [ ! -x "$here/web/node_modules/.bin/esbuild" ] || [ ! -d "$here/web/node_modules/puppeteer-core" ]; }; then
+  (cd "$here/web" && npm ci --no-audit --no-fund --silent) || {
+    echo "setup.sh: npm ci in web/ failed" >&2; exit 1; }
 fi

@@ -215,3 +215,6 @@ artimate_add_gtest(compare_tests
 
 # COLLADA/glTF checks by other programs: xmllint, assimp, glTF validator, Blender (export_*).
 add_subdirectory(export)
+
+# `artimate web` sites in headless Chromium, and the Blender add-on (web_*, blender_addon_*).
+add_subdirectory(web)
