@@ -267,3 +267,6 @@ set_tests_properties(consumer_install PROPERTIES LABELS "install" TIMEOUT 300)
 if(NOT EXISTS "${ARTIMATE_SHARED_DATA}/ema/rticulate/0025.pos")
   set_tests_properties(consumer_install PROPERTIES DISABLED TRUE)
 endif()
+
+# `artimate web` sites in headless Chromium, and the Blender add-on (web_*, blender_addon_*).
+add_subdirectory(web)
