@@ -27,6 +27,7 @@ packages=(
   espeak-ng libespeak-ng-dev
   # offscreen rendering and tools used by tests
   xvfb xauth libgl1-mesa-dri blender assimp-utils libxml2-utils opencollada-tools sox
+  python3-dolfinx # tests/physics/fenics: independent FEniCSx check of the FEM reference
   python3-numpy # Blender's bundled glTF importer needs it (tests/export blender tests)
 )
 

@@ -224,3 +224,4 @@ artimate_add_gtest(physics_tests
     physics/fem_test.cpp
     physics/fem_solve_test.cpp
   DEPS artimate::physics)
+add_subdirectory(physics/fenics) # FEniCSx cross-check of the FEM reference (issue 12)

@@ -1,0 +1,36 @@
+# Independent check of the FEM reference with FEniCSx (issue 12, "Verification"): fem_case
+# solves small bars with physics::TongueFem and writes mesh, boundary conditions and solution;
+# compare_fenicsx.py solves the same problem with DOLFINx (Taylor–Hood P2–P1) and fails unless
+# the displacements at the nodes agree within 1 % of the largest. Needs python3-dolfinx
+# (scripts/setup.sh); the test is disabled when it is not importable at configure time.
+add_executable(physics_fem_case fem_case.cpp)
+target_link_libraries(physics_fem_case PRIVATE artimate::physics artimate::core artimate::mesh)
+target_include_directories(physics_fem_case PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+artimate_warnings(physics_fem_case)
+
+find_program(ARTIMATE_FENICS_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+set(_have_dolfinx FALSE)
+if(ARTIMATE_FENICS_PYTHON)
+  execute_process(COMMAND ${ARTIMATE_FENICS_PYTHON} -c "import dolfinx; print(dolfinx.__version__)"
+    RESULT_VARIABLE _dolfinx_rc OUTPUT_VARIABLE _dolfinx_version ERROR_QUIET
+    OUTPUT_STRIP_TRAILING_WHITESPACE)
+  if(_dolfinx_rc EQUAL 0)
+    set(_have_dolfinx TRUE)
+    message(STATUS "physics FEniCSx cross-check: dolfinx ${_dolfinx_version}")
+  endif()
+endif()
+if(NOT _have_dolfinx)
+  message(STATUS "physics FEniCSx cross-check disabled: python3-dolfinx is not importable "
+                 "by /usr/bin/python3 (apt-get install python3-dolfinx, scripts/setup.sh)")
+endif()
+
+set(_work "${CMAKE_CURRENT_BINARY_DIR}/work")
+add_test(NAME physics_fenicsx_cross_check
+  COMMAND ${CMAKE_COMMAND} -E env OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1
+    sh -c "\"$1\" \"$2\" && \"$3\" \"$4\" \"$2\"" sh
+    $<TARGET_FILE:physics_fem_case> ${_work} ${ARTIMATE_FENICS_PYTHON}
+    ${CMAKE_CURRENT_SOURCE_DIR}/compare_fenicsx.py)
+set_tests_properties(physics_fenicsx_cross_check PROPERTIES LABELS physics TIMEOUT 300)
+if(NOT _have_dolfinx)
+  set_tests_properties(physics_fenicsx_cross_check PROPERTIES DISABLED TRUE)
+endif()
