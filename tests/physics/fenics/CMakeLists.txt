@@ -25,9 +25,12 @@ if(NOT _have_dolfinx)
 endif()
 
 set(_work "${CMAKE_CURRENT_BINARY_DIR}/work")
+# The shear load (15 % stretch and a sideways move of the end by half the width) for the
+# Mooney–Rivlin and neo-Hookean materials on 16 × 4 × 4 cubes (1,536 tets); see
+# docs/physics.md, "Cross-check with FEniCSx", for the measured agreement.
 add_test(NAME physics_fenicsx_cross_check
   COMMAND ${CMAKE_COMMAND} -E env OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1
-    sh -c "\"$1\" \"$2\" && \"$3\" \"$4\" \"$2\"" sh
+    sh -c "rm -rf \"$2\" && \"$1\" \"$2\" 16 4 4 shear && \"$3\" \"$4\" \"$2\"" sh
     $<TARGET_FILE:physics_fem_case> ${_work} ${ARTIMATE_FENICS_PYTHON}
     ${CMAKE_CURRENT_SOURCE_DIR}/compare_fenicsx.py)
 set_tests_properties(physics_fenicsx_cross_check PROPERTIES LABELS physics TIMEOUT 300)

@@ -20,6 +20,7 @@ vertices) to separate the discretisation error of the two solutions.
 """
 import argparse
 import glob
+import logging
 import os
 import sys
 import time
@@ -32,6 +33,8 @@ import dolfinx
 import dolfinx.fem.petsc
 import dolfinx.nls.petsc
 import ufl
+
+logging.getLogger().setLevel(logging.WARNING)  # FFCx's JIT compiler logs every build at INFO
 
 
 def fail(message):
@@ -135,7 +138,7 @@ def solve_fenicsx(case, element, refine, steps):
         w = dolfinx.fem.Function(space)
         u = w
         vspace = space
-    collapsed, _ = vspace.collapse()
+    collapsed = vspace.collapse()[0] if element == "taylor_hood" else space
 
     c10 = dolfinx.fem.Constant(msh, PETSc.ScalarType(case["c10"]))
     c20 = dolfinx.fem.Constant(msh, PETSc.ScalarType(case["c20"] if case["model"] == "mooney_rivlin" else 0.0))
@@ -157,9 +160,12 @@ def solve_fenicsx(case, element, refine, steps):
     bcs, bc_functions = [], []
     for plane, d in faces:
         g = dolfinx.fem.Function(collapsed)
-        dofs = dolfinx.fem.locate_dofs_geometrical(
-            (vspace, collapsed), lambda x, plane=plane: np.abs(x[0] - plane) < 1e-9 * span)
-        bcs.append(dolfinx.fem.dirichletbc(g, dofs, vspace))
+        marker = lambda x, plane=plane: np.abs(x[0] - plane) < 1e-9 * span
+        if element == "taylor_hood":
+            dofs = dolfinx.fem.locate_dofs_geometrical((vspace, collapsed), marker)
+            bcs.append(dolfinx.fem.dirichletbc(g, dofs, vspace))
+        else:
+            bcs.append(dolfinx.fem.dirichletbc(g, dolfinx.fem.locate_dofs_geometrical(space, marker)))
         bc_functions.append((g, d))
 
     problem = dolfinx.fem.petsc.NonlinearProblem(residual, w, bcs, J=jacobian)

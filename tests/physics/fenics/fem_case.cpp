@@ -1,10 +1,12 @@
 // Writes small FEM cases solved by physics::TongueFem for the independent FEniCSx check
 // (compare_fenicsx.py beside this file; issue 12, "Verification").
 //
-// Usage: fem_case OUT_DIR [NX NY NZ]
+// Usage: fem_case OUT_DIR [NX NY NZ [LOAD]]
 // Each case is a bar [0, 40] × [0, 10] × [0, 10] mm meshed by NX × NY × NZ cubes of 6 tets
 // (default 16 × 4 × 4: 1536 tets), clamped at x = 0, its end x = L moved rigidly by a
-// prescribed vector; one file OUT_DIR/<case>.txt per case (format below), exit 1 on failure.
+// prescribed vector: LOAD `stretch` (default) 6 mm along x (15 %), `shear` 6 mm along x and
+// 5 mm along z (S-bending); Mooney–Rivlin (default material) and neo-Hookean. One file
+// OUT_DIR/<material>_<load>.txt per case (format below); exit 1 on failure, 2 on usage.
 //
 // File format (whitespace text, SI units):
 //   artimate_fem_case 1
@@ -60,7 +62,7 @@ std::string solve_case(const Case& c, const mesh::TetMesh& bar) {
     fc.fixed_positions.row(Eigen::Index(k)) = bar.vertices.row(i) + prescribed.row(Eigen::Index(k));
   }
   physics::SolveOptions so;
-  so.residual_tolerance = 1e-9; // tighter than the default: the comparison is at 1 %
+  so.residual_tolerance = 1e-8; // tighter than the default 1e-6: the comparison is at 1 %
   so.max_newton_iterations = 200;
   so.max_load_steps = 16;
   const physics::SolveResult r = fem.solve(fc, bar.vertices, so);
@@ -95,14 +97,15 @@ std::string solve_case(const Case& c, const mesh::TetMesh& bar) {
 } // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 2 && argc != 5) {
-    std::fprintf(stderr, "usage: fem_case OUT_DIR [NX NY NZ]\n");
+  const std::string load = argc == 6 ? argv[5] : "stretch";
+  if ((argc != 2 && argc != 5 && argc != 6) || (load != "stretch" && load != "shear")) {
+    std::fprintf(stderr, "usage: fem_case OUT_DIR [NX NY NZ [stretch|shear]]\n");
     return 2;
   }
   try {
     const std::filesystem::path dir = argv[1];
     int n[3] = {16, 4, 4};
-    for (int k = 0; k < 3 && argc == 5; ++k) {
+    for (int k = 0; k < 3 && argc >= 5; ++k) {
       n[k] = std::atoi(argv[2 + k]);
       if (n[k] < 1 || n[k] > 64) throw InputError(std::string("cube count '") + argv[2 + k] + "': expected 1..64");
     }
@@ -110,9 +113,10 @@ int main(int argc, char** argv) {
     const mesh::TetMesh bar = test::make_box(Eigen::Vector3d(kLength, kWidth, kWidth), n[0], n[1], n[2]);
     physics::Material neo;
     neo.model = physics::MaterialModel::neo_hookean;
-    // 15 % stretch with a 5 mm (half the width) sideways shear of the end: S-bending.
-    const Eigen::RowVector3d end(0.15 * kLength, 0.0, 0.5 * kWidth);
-    const Case cases[] = {{"mooney_rivlin", physics::Material{}, end}, {"neo_hookean", neo, end}};
+    // 15 % stretch, with (shear) a sideways move of the end by half the width: S-bending.
+    const Eigen::RowVector3d end(0.15 * kLength, 0.0, load == "shear" ? 0.5 * kWidth : 0.0);
+    const Case cases[] = {{"mooney_rivlin_" + load, physics::Material{}, end},
+                          {"neo_hookean_" + load, neo, end}};
     for (const Case& c : cases) write_file_atomic(dir / (c.name + ".txt"), solve_case(c, bar));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fem_case: error: %s\n", e.what());
