@@ -62,7 +62,7 @@ std::string solve_case(const Case& c, const mesh::TetMesh& bar) {
     fc.fixed_positions.row(Eigen::Index(k)) = bar.vertices.row(i) + prescribed.row(Eigen::Index(k));
   }
   physics::SolveOptions so;
-  so.residual_tolerance = 1e-8; // tighter than the default 1e-6: the comparison is at 1 %
+  so.residual_tolerance = 1e-9; // tighter than the default 1e-6: the comparison is at 1 %
   so.max_newton_iterations = 200;
   so.max_load_steps = 16;
   const physics::SolveResult r = fem.solve(fc, bar.vertices, so);
