@@ -270,3 +270,4 @@ endif()
 
 # `artimate web` sites in headless Chromium, and the Blender add-on (web_*, blender_addon_*).
 add_subdirectory(web)
+add_subdirectory(physics/fenics) # FEniCSx cross-check of the FEM reference (issue 12)
