@@ -264,7 +264,7 @@ endforeach()
 # ---- mri-import and mesh tools (tests/cli/mesh_cli_test.sh; cases needing ../shared/data skip
 # inside the script when it is absent) --------------------------------------------------------
 foreach(case mri_import_labels mri_import_head mri_import_surface bad_inputs mesh_tools
-        mesh_register mesh_tetrahedralize)
+        mesh_register mesh_tetrahedralize mesh_decimate)
   add_test(NAME cli_mesh_${case}
     COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/mesh_cli_test.sh" $<TARGET_FILE:artimate>
             "${_work}/mesh_${case}" "${ARTIMATE_SHARED_DATA}" ${case})
@@ -307,4 +307,12 @@ foreach(case default bad_input)
             "${_work}/physics_${case}" "${ARTIMATE_SHARED_DATA}" ${case})
   set_tests_properties(cli_physics_${case} PROPERTIES LABELS cli TIMEOUT 600 RESOURCE_LOCK xvfb
     SKIP_REGULAR_EXPRESSION "SKIPPED:")
+endforeach()
+
+# ---- declared sizes and damaged manifests (tests/cli/limits_cli_test.sh, issue 17) ----------
+foreach(case mri_nifti mri_metaimage mri_nrrd mesh_counts manifest)
+  add_test(NAME cli_limits_${case}
+    COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/limits_cli_test.sh" $<TARGET_FILE:artimate>
+            "${_work}/limits_${case}" ${case})
+  set_tests_properties(cli_limits_${case} PROPERTIES LABELS "cli;limits" TIMEOUT 120)
 endforeach()
