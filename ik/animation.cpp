@@ -20,6 +20,37 @@ AnimationSolution solve_animation(const rig::Armature& armature, const PointTraj
     throw InputError("ik::solve_animation: target weight " + std::to_string(options.weight) +
                      " (expected finite, > 0)");
   }
+  if (!(options.orientation_weight_m >= 0.0) || !std::isfinite(options.orientation_weight_m)) {
+    throw InputError("ik::solve_animation: orientation weight " + std::to_string(options.orientation_weight_m) +
+                     " (expected finite, >= 0)");
+  }
+  const bool orient = options.orientation_weight_m > 0.0;
+  // Per point: its bone (−1: the root node or no orientation) and, once fixed, the direction
+  // its bone carries (as it points with the bone at rest).
+  std::vector<int> bone_of(targets.names().size(), -1);
+  std::vector<Eigen::Vector3d> carried(targets.names().size(),
+                                       Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
+  if (orient) {
+    std::string names;
+    for (const std::string& n : targets.names()) {
+      names += (names.empty() ? "" : ", ") + n;
+    }
+    if (!targets.has_axes()) {
+      throw InputError("ik: orientation targets asked for, but the recording has no coil orientations (coils " +
+                       names + ")");
+    }
+    bool any = false;
+    for (std::size_t k = 0; k < bone_of.size(); ++k) {
+      bone_of[k] = armature.find_bone(targets.names()[k]);
+      for (std::int64_t f = 0; bone_of[k] >= 0 && f < nf && !any; ++f) {
+        any = targets.axis(f, static_cast<int>(k)).allFinite();
+      }
+    }
+    if (!any) {
+      throw InputError("ik: orientation targets asked for, but every orientation of coils " + names +
+                       " is missing");
+    }
+  }
   Solver solver(armature, options.solve);
   AnimationSolution out;
   out.nodes = targets.names();
@@ -30,6 +61,9 @@ AnimationSolution solve_animation(const rig::Armature& armature, const PointTraj
   out.residual_m.assign(static_cast<std::size_t>(nf),
                         std::vector<double>(nk, std::numeric_limits<double>::quiet_NaN()));
   out.reached.assign(static_cast<std::size_t>(nf), std::vector<bool>(nk, false));
+  out.angle_error_rad.assign(static_cast<std::size_t>(nf),
+                             std::vector<double>(nk, std::numeric_limits<double>::quiet_NaN()));
+  out.oriented.assign(nk, false);
   // The frame's targets in point order; `slot` maps each back to its point.
   std::vector<Target> frame;
   std::vector<std::size_t> slot;
@@ -42,7 +76,16 @@ AnimationSolution solve_animation(const rig::Armature& armature, const PointTraj
     slot.clear();
     for (std::size_t k = 0; k < nk; ++k) {
       if (targets.is_valid(f, static_cast<int>(k))) {
-        frame.push_back({out.nodes[k], targets.position(f, static_cast<int>(k)), options.weight});
+        Target t{out.nodes[k], targets.position(f, static_cast<int>(k)), options.weight};
+        if (orient && carried[k].allFinite()) {
+          const Eigen::Vector3d a = targets.axis(f, static_cast<int>(k));
+          if (a.allFinite() && a.norm() > 0.0) {
+            t.direction = a.normalized();
+            t.rest_direction = carried[k];
+            t.direction_weight = options.orientation_weight_m;
+          }
+        }
+        frame.push_back(t);
         slot.push_back(k);
       }
     }
@@ -61,6 +104,21 @@ AnimationSolution solve_animation(const rig::Armature& armature, const PointTraj
       out.residual_m[fi][slot[t]] = tr.residual;
       out.reached[fi][slot[t]] = tr.reached;
       out.unreached_samples += tr.reached ? 0 : 1;
+      if (std::isfinite(tr.angle_error_rad)) {
+        out.angle_error_rad[fi][slot[t]] = tr.angle_error_rad;
+        out.oriented[slot[t]] = true;
+      }
+    }
+    // A coil's axis is fixed on its bone at its first frame with a valid axis.
+    for (std::size_t k = 0; orient && k < nk; ++k) {
+      const Eigen::Vector3d a = targets.axis(f, static_cast<int>(k));
+      if (bone_of[k] >= 0 && !carried[k].allFinite() && a.allFinite() && a.norm() > 0.0) {
+        const rig::BoneState& s = solved.pose.bones[static_cast<std::size_t>(bone_of[k])];
+        const rig::Bone& bone = armature.bones[static_cast<std::size_t>(bone_of[k])];
+        // posed = delta · rest, delta = rotation · rest_rotationᵀ
+        carried[k] = (bone.rest_rotation * (s.rotation.conjugate() * a.normalized())).normalized();
+        out.angle_error_rad[fi][k] = 0.0;
+      }
     }
     rig::Pose pose = std::move(solved.pose);
     pose.jaw = jaw[fi];

@@ -192,7 +192,7 @@ void Solver::forward(const std::vector<Eigen::Quaterniond>& local,
 double Solver::cost(const Kinematics& k) const {
   double c = 0.0;
   for (const Effector& e : effectors_) {
-    c += e.sqrt_weight * e.sqrt_weight * (e.target - k.tail[e.bone]).squaredNorm();
+    c += e.sqrt_weight * e.sqrt_weight * (e.target - effector_value(e, k)).squaredNorm();
   }
   return c;
 }
@@ -204,19 +204,21 @@ void Solver::build_jacobian(const Kinematics& k) {
   block_start_.clear();
   for (std::size_t r = 0; r < effectors_.size(); ++r) {
     const Effector& e = effectors_[r];
-    const Eigen::Vector3d& p = k.tail[e.bone];
+    const Eigen::Vector3d p = effector_value(e, k);
     const double w = e.sqrt_weight;
     error_.segment<3>(3 * static_cast<Eigen::Index>(r)) = w * (e.target - p);
     block_start_.push_back(static_cast<int>(blocks_.size()));
     for (int b : free_chain_[e.bone]) {
-      // ∂p/∂ω = −[p − head]×, ω about the model axes at the bone's head (carries children).
-      const Eigen::Vector3d d = w * (p - k.head[b]);
+      // ∂p/∂ω = −[p − head]×, ω about the model axes at the bone's head (carries children);
+      // a carried direction turns like a point at unit distance from the head.
+      const Eigen::Vector3d d = w * (e.is_direction ? p : Eigen::Vector3d(p - k.head[b]));
       Block blk;
       blk << 0.0, d.z(), -d.y(), 0.0,
              -d.z(), 0.0, d.x(), 0.0,
              d.y(), -d.x(), 0.0, 0.0;
-      // Stretching bone b translates its tail and everything beyond it along its axis.
-      blk.col(3) = (w * length_[b]) * k.axis[b];
+      // Stretching bone b translates its tail and everything beyond it along its axis; it
+      // does not turn a direction.
+      blk.col(3) = e.is_direction ? Eigen::Vector3d::Zero() : Eigen::Vector3d((w * length_[b]) * k.axis[b]);
       blocks_.push_back(blk);
     }
   }
@@ -338,6 +340,19 @@ SolveResult Solver::solve(const std::vector<Target>& targets, const RigidTransfo
     if (!(std::isfinite(target.weight) && target.weight >= 0.0)) {
       throw InputError(where() + "weight " + num(target.weight) + " (expected finite, >= 0)");
     }
+    if (!(std::isfinite(target.direction_weight) && target.direction_weight >= 0.0)) {
+      throw InputError(where() + "direction weight " + num(target.direction_weight) + " (expected finite, >= 0)");
+    }
+    if (target.direction_weight > 0.0) {
+      for (const Eigen::Vector3d* d : {&target.direction, &target.rest_direction}) {
+        if (!d->allFinite() || std::abs(d->norm() - 1.0) > 1e-6) {
+          throw InputError(where() + "direction " + vec(*d) + " is not a finite unit vector");
+        }
+      }
+      if (bone < 0) {
+        throw InputError(where() + "the root node cannot take an orientation target");
+      }
+    }
     bone_of[t] = bone;
   }
   if (!is_rotation(jaw.rotation, 1e-6) || !jaw.translation.allFinite() ||
@@ -361,6 +376,12 @@ SolveResult Solver::solve(const std::vector<Target>& targets, const RigidTransfo
       effectors_.push_back({bone_of[t], targets[t].position, std::sqrt(targets[t].weight)});
     }
   }
+  for (std::size_t t = 0; t < targets.size(); ++t) {
+    if (bone_of[t] >= 0 && targets[t].direction_weight > 0.0) {
+      effectors_.push_back({bone_of[t], targets[t].direction, targets[t].direction_weight, true,
+                            targets[t].rest_direction});
+    }
+  }
   std::vector<int> implied;
   for (int b : jaw_nodes_) {
     if (!seen[static_cast<std::size_t>(b)]) {
@@ -381,7 +402,8 @@ SolveResult Solver::solve(const std::vector<Target>& targets, const RigidTransfo
   auto worst = [&](const Kinematics& k) {
     double r2 = 0.0;
     for (const Effector& e : effectors_) {
-      r2 = std::max(r2, (e.target - k.tail[e.bone]).squaredNorm());
+      r2 = std::max(r2, (e.is_direction ? e.sqrt_weight * e.sqrt_weight : 1.0) *
+                            (e.target - effector_value(e, k)).squaredNorm());
     }
     return r2;
   };
@@ -484,6 +506,11 @@ SolveResult Solver::solve(const std::vector<Target>& targets, const RigidTransfo
   result.targets.reserve(targets.size() + implied.size());
   for (std::size_t t = 0; t < targets.size(); ++t) {
     report(targets[t].node, targets[t].position, bone_of[t], false);
+    if (targets[t].direction_weight > 0.0) {
+      const Eigen::Vector3d carried = current_.delta[bone_of[t]] * targets[t].rest_direction;
+      result.targets.back().angle_error_rad =
+          std::atan2(carried.cross(targets[t].direction).norm(), carried.dot(targets[t].direction));
+    }
   }
   for (int b : implied) {
     report(armature_.bones[b].name, jaw.apply(armature_.bones[b].tail), b, true);

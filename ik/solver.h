@@ -17,7 +17,11 @@
 /// **Targets.** A target names a node (= the bone ending there; its tail is the end
 /// effector) and a position. A target on the root node cannot be influenced (the root is
 /// fixed); it is reported but not solved for. A non-root node with `attach=jaw` that gets no
-/// target from the caller receives the implied target jaw·seed, so it follows the jaw.
+/// target from the caller receives the implied target jaw·seed, so it follows the jaw. A
+/// target may also carry an orientation (Target::direction): three more residual rows, the
+/// weighted difference between the target direction and a direction the bone carries, whose
+/// Jacobian is that of a point at unit distance from the bone's head (rotation columns only;
+/// stretch does not turn a bone).
 ///
 /// **Method.** Δθ = Jᵀ(JJᵀ + λ²I)⁻¹e, e the weighted target − effector residuals, J analytic:
 /// rotation columns ω × (p − head) with ω along the model axes, stretch columns rest length ·
@@ -37,6 +41,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -47,6 +52,15 @@ struct Target {
   std::string node;                                   ///< node name = bone name, e.g. "TTipC"
   Eigen::Vector3d position = Eigen::Vector3d::Zero(); ///< metres, model frame
   double weight = 1.0; ///< ≥ 0; relative importance (0: reported, not solved for)
+  /// Optional orientation target (a coil's axis, AG500/AG501 or NDI Wave): with
+  /// direction_weight > 0 the bone ending at `node` is also turned so that `rest_direction`
+  /// — a direction carried by the bone, given as it points with the bone at rest (model
+  /// frame, unit) — points along `direction` (model frame, unit). The residual is the
+  /// difference of the two unit vectors times direction_weight (metres per unit: a
+  /// direction error of θ radians counts like a position error of about θ·weight).
+  Eigen::Vector3d direction = Eigen::Vector3d::Zero();
+  Eigen::Vector3d rest_direction = Eigen::Vector3d::Zero();
+  double direction_weight = 0.0; ///< metres, ≥ 0; 0: no orientation target
 };
 
 struct SolveOptions {
@@ -70,6 +84,9 @@ struct TargetResult {
   double residual = 0.0;  ///< |target − position|, metres (unweighted)
   bool reached = false;   ///< residual ≤ SolveOptions::tolerance
   bool is_jaw_implied = false; ///< the implied target of an attach=jaw node, not the caller's
+  /// Angle between the target direction and the bone's carried direction, radians; NaN
+  /// without an orientation target.
+  double angle_error_rad = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// \brief One frame's solution. An unreachable target is a result: the best pose found and
@@ -112,14 +129,20 @@ public:
 private:
   struct Effector {
     int bone = -1;               ///< bone whose tail is the end effector (-1: root node)
-    Eigen::Vector3d target;
+    Eigen::Vector3d target;      ///< position, or direction for a direction effector
     double sqrt_weight = 1.0;
+    bool is_direction = false;   ///< the bone's carried direction instead of its tail
+    Eigen::Vector3d rest_direction = Eigen::Vector3d::Zero();
   };
   /// Posed frames of every bone for one state.
   struct Kinematics {
     std::vector<Eigen::Quaterniond> delta; ///< posed rotation · rest rotationᵀ, per bone
     std::vector<Eigen::Vector3d> head, tail, axis; ///< metres / unit y axis, model frame
   };
+  /// What an effector measures: the bone's tail, or its carried direction.
+  Eigen::Vector3d effector_value(const Effector& e, const Kinematics& k) const {
+    return e.is_direction ? Eigen::Vector3d(k.delta[e.bone] * e.rest_direction) : k.tail[e.bone];
+  }
   void forward(const std::vector<Eigen::Quaterniond>& local, const std::vector<double>& stretch,
                Kinematics& k) const;
   double cost(const Kinematics& k) const;

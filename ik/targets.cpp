@@ -249,7 +249,7 @@ CoilTargets targets_from_coils(const PointTrajectories& coils,
     }
   }
   out.targets = PointTrajectories(target_names, coils.num_frames(), coils.rate_hz(),
-                                  coils.start_time_s());
+                                  coils.start_time_s(), has_orientation);
   out.jaw.assign(num_frames, RigidTransform::identity());
   out.missing_per_coil.assign(num_coils, 0);
   RigidTransform held = RigidTransform::identity();
@@ -267,6 +267,12 @@ CoilTargets targets_from_coils(const PointTrajectories& coils,
       if (p.allFinite() && out.reference[static_cast<std::size_t>(c)].allFinite()) {
         const Eigen::Vector3d displacement = r_ref * (p - out.reference[static_cast<std::size_t>(c)]);
         out.targets.position(fi, static_cast<int>(k)) = seed[static_cast<std::size_t>(c)] + displacement;
+        if (has_orientation) {
+          const Eigen::Vector3d o = coils.axis(fi, c);
+          if (o.allFinite() && o.norm() > 0.0) {
+            out.targets.axis(fi, static_cast<int>(k)) = (r_ref * o).normalized();
+          }
+        }
       }
     }
     if (jaw < 0) {

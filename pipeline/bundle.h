@@ -102,6 +102,11 @@ struct ProductionRecord {
   /// ik_residual_m[f][k]: |target − posed node| of tongue coil k at frame f, metres (NaN
   /// without a target); the IK's per-frame result behind validation.ik_residuals.
   std::vector<std::vector<double>> ik_residual_m;
+  /// ik_angle_error_rad[f][k]: orientation error of tongue coil k at frame f (radians, NaN
+  /// without an orientation target); ik_oriented[k]: coil k got orientation targets.
+  std::vector<std::vector<double>> ik_angle_error_rad;
+  std::vector<bool> ik_oriented;
+  std::vector<std::string> ik_nodes; ///< the IK targets' nodes, in the order above
   std::int64_t unreached_targets = 0;
   std::int64_t frames_not_converged = 0;
   double mean_iterations = 0.0;

@@ -555,6 +555,7 @@ Bundle produce(const Config& config, const ProgressCallback& progress) {
   ik::AnimationOptions ao;
   ao.solve = config.ik.solve;
   ao.weight = targets.targets.weight;
+  ao.orientation_weight_m = config.ik.orientation_weight_m;
   ik::AnimationSolution ik = ik::solve_animation(
       in.armature, targets.targets.targets.select(first_points(plan.num_tongue)), targets.targets.jaw, ao,
       [&](std::string_view stage, double f) { report(progress, stage, 0.4 + 0.3 * f); });
@@ -595,6 +596,9 @@ Bundle produce(const Config& config, const ProgressCallback& progress) {
   r.layout_fit = targets.targets.layout_fit;
   r.target_smoothing = targets.targets.smoothing;
   r.ik_residual_m = ik.residual_m;
+  r.ik_angle_error_rad = ik.angle_error_rad;
+  r.ik_oriented = ik.oriented;
+  r.ik_nodes = ik.nodes;
   r.unreached_targets = ik.unreached_samples;
   r.frames_not_converged = ik.frames_not_converged;
   r.mean_iterations = ik.mean_iterations;

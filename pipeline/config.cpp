@@ -328,7 +328,7 @@ void parse_ik(const Reader& r, const toml::table& k, IkConfig& c) {
   r.only_keys(k, "[ik]",
               {"target_smooth_hz", "reference_samples", "weight", "min_stretch", "max_stretch",
                "tolerance_mm", "max_iterations", "goal_residual_mm", "min_relative_improvement",
-               "initial_damping_mm", "max_step_angle_deg", "jaw_attach_weight"});
+               "initial_damping_mm", "max_step_angle_deg", "jaw_attach_weight", "orientation_weight_mm"});
   r.get(k, "target_smooth_hz", c.targets.smooth_hz, 0.0, 1e6);
   r.get(k, "reference_samples", c.targets.reference_frames, 1, 1 << 20);
   r.get(k, "weight", c.targets.weight, 1e-12, 1e12);
@@ -344,6 +344,7 @@ void parse_ik(const Reader& r, const toml::table& k, IkConfig& c) {
   r.get(k, "max_step_angle_deg", step_deg, 1e-3, 180.0);
   s.max_step_angle = step_deg * kPi / 180.0;
   r.get(k, "jaw_attach_weight", s.jaw_attach_weight, 0.0, 1e12);
+  r.get_mm(k, "orientation_weight_mm", c.orientation_weight_m, 0.0, 1e6);
 }
 
 void parse_jaw(const Reader& r, const toml::table& j, IkConfig& c) {
@@ -570,7 +571,9 @@ std::string to_toml(const Config& c, const fs::path& base) {
       << "initial_damping_mm = " << number(s.initial_damping * 1e3) << "  # Levenberg-Marquardt lambda at the start\n"
       << "max_step_angle_deg = " << number(s.max_step_angle * 180.0 / kPi) << "  # largest rotation step\n"
       << "jaw_attach_weight = " << number(s.jaw_attach_weight)
-      << "  # weight of the implied target of attach=jaw nodes\n";
+      << "  # weight of the implied target of attach=jaw nodes\n"
+      << "orientation_weight_mm = " << number(c.ik.orientation_weight_m * 1e3)
+      << "  # orientation targets from the coils' axes (mm per unit direction difference); 0 = off\n";
   out << "\n[jaw]\n"
       << "model = " << quoted(t.jaw_model == ik::JawModel::hinge ? "hinge" : "translation")
       << "  # translation (one position coil) or hinge (rotation from the coil's orientation)\n"

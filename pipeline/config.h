@@ -76,6 +76,9 @@ struct EmaConfig {
 struct IkConfig {
   ik::TargetOptions targets; ///< jaw_node is filled from EmaConfig::jaw_coil at compile time
   ik::SolveOptions solve;    ///< preserve_volume is [output].volume_preserving
+  /// Orientation targets from the coils' axes (ik::AnimationOptions::orientation_weight_m),
+  /// metres per unit direction difference; 0 = positions only.
+  double orientation_weight_m = 0.0;
 };
 
 /// \brief [media].

@@ -86,6 +86,27 @@ json ik_json(const ProductionRecord& r) {
             {"mean_iterations", r.mean_iterations},
             {"max_iterations", r.max_iterations},
             {"missing_coil_samples", r.missing_coil_samples}};
+  json orientation = json::array();
+  for (std::size_t k = 0; k < r.ik_oriented.size() && k < r.ik_nodes.size(); ++k) {
+    if (!r.ik_oriented[k]) {
+      continue;
+    }
+    double sum = 0.0, mx = 0.0;
+    std::int64_t n = 0;
+    for (const auto& frame : r.ik_angle_error_rad) {
+      if (k < frame.size() && std::isfinite(frame[k])) {
+        sum += frame[k];
+        mx = std::max(mx, frame[k]);
+        ++n;
+      }
+    }
+    orientation.push_back({{"coil", r.ik_nodes[k]},
+                           {"frames", n},
+                           {"mean_angle_error_deg", n > 0 ? sum / double(n) * 180.0 / M_PI : 0.0},
+                           {"max_angle_error_deg", mx * 180.0 / M_PI}});
+  }
+  j["orientation_weight_mm"] = r.config.ik.orientation_weight_m * 1e3;
+  j["orientation_targets"] = orientation;
   if (r.layout_fit) {
     j["layout_fit_rms_mm"] = r.layout_fit->rms * 1e3;
     j["layout_fit_max_mm"] = r.layout_fit->max * 1e3;

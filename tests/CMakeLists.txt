@@ -183,6 +183,7 @@ artimate_add_gtest(synth_tests
 artimate_add_gtest(ik_tests
   SOURCES
     ik/solver_test.cpp
+    ik/orientation_test.cpp
     ik/targets_test.cpp
   DEPS artimate::ik)
 

@@ -177,6 +177,7 @@ min_relative_improvement = 1e-10
 initial_damping_mm = 2
 max_step_angle_deg = 20
 jaw_attach_weight = 0.5
+orientation_weight_mm = 4
 [jaw]
 model = "hinge"
 hinge_axis = [0, 0.9, 0.1]
@@ -223,6 +224,7 @@ correction_outer_mm = 9
   EXPECT_DOUBLE_EQ(s.initial_damping, 2e-3);
   EXPECT_NEAR(s.max_step_angle, 20 * 3.14159265358979323846 / 180, 1e-15);
   EXPECT_DOUBLE_EQ(s.jaw_attach_weight, 0.5);
+  EXPECT_DOUBLE_EQ(c.ik.orientation_weight_m, 4e-3);
   EXPECT_FALSE(s.preserve_volume);
   const rig::BoneHeatOptions& w = c.model.bone_heat;
   EXPECT_DOUBLE_EQ(w.heat_constant, 2.0);
@@ -269,6 +271,7 @@ correction_outer_mm = 9
   EXPECT_EQ(b.model.bone_heat.vertex_area, w.vertex_area);
   EXPECT_DOUBLE_EQ(b.model.bone_heat.sparsify.prune_threshold, w.sparsify.prune_threshold);
   EXPECT_EQ(b.model.bone_heat.sparsify.max_influences, w.sparsify.max_influences);
+  EXPECT_NEAR(b.ik.orientation_weight_m, 4e-3, 1e-15);
   EXPECT_NEAR(b.output.correction.inner_radius_m, 3e-3, 1e-15);
   EXPECT_NEAR(b.output.correction.outer_radius_m, 9e-3, 1e-15);
 }
