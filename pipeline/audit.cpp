@@ -7,6 +7,7 @@
 #include "pipeline/compile.h"
 #include "pipeline/config.h"
 #include "pipeline/contact.h"
+#include "pipeline/output_folder.h"
 #include "viz/audit_plots.h"
 #include "viz/vtk_series.h"
 
@@ -46,13 +47,7 @@ struct AuditPlan {
 
 AuditPlan plan_audit(const Bundle& b, const AuditJobOptions& options) {
   const std::string src = b.where();
-  if (options.out_dir.empty()) {
-    throw InputError("audit: no output folder given");
-  }
-  std::error_code ec;
-  if (fs::exists(options.out_dir, ec) && !options.replace) {
-    throw OutputExistsError(options.out_dir);
-  }
+  require_output_folder("audit", options.out_dir, options.replace);
   if (options.modes.empty()) {
     throw InputError("audit: no deformation mode given");
   }
@@ -365,13 +360,7 @@ AuditJobResult audit(const Bundle& b, const AuditJobOptions& options, const Prog
 
 AuditJobResult audit(const fs::path& bundle_or_config, const AuditJobOptions& options,
                      const ProgressCallback& progress) {
-  if (options.out_dir.empty()) {
-    throw InputError("audit: no output folder given");
-  }
-  std::error_code ec;
-  if (fs::exists(options.out_dir, ec) && !options.replace) {
-    throw OutputExistsError(options.out_dir);
-  }
+  require_output_folder("audit", options.out_dir, options.replace);
   return audit(load_bundle_or_config(bundle_or_config, progress), options, progress);
 }
 

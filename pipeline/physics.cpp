@@ -6,6 +6,7 @@
 #include "mesh/triangle_tree.h"
 #include "pipeline/audit.h"
 #include "pipeline/contact.h"
+#include "pipeline/output_folder.h"
 #include "rig/tet_poser.h"
 #include "viz/audit_plots.h"
 #include "viz/vtk_series.h"
@@ -393,13 +394,7 @@ struct PhysicsPlan {
 };
 
 PhysicsPlan plan_physics(const Bundle& b, const PhysicsJobOptions& options) {
-  if (options.out_dir.empty()) {
-    throw InputError("physics: no output folder given");
-  }
-  std::error_code ec;
-  if (fs::exists(options.out_dir, ec) && !options.replace) {
-    throw OutputExistsError(options.out_dir);
-  }
+  require_output_folder("physics", options.out_dir, options.replace);
   if (options.references.empty()) {
     throw InputError("physics: no reference given (passive, projection or both)");
   }
@@ -890,13 +885,7 @@ PhysicsJobResult run_physics(const Bundle& b, const PhysicsJobOptions& options, 
 
 PhysicsJobResult run_physics(const fs::path& bundle_or_config, const PhysicsJobOptions& options,
                              const ProgressCallback& progress) {
-  if (options.out_dir.empty()) {
-    throw InputError("physics: no output folder given");
-  }
-  std::error_code ec;
-  if (fs::exists(options.out_dir, ec) && !options.replace) {
-    throw OutputExistsError(options.out_dir);
-  }
+  require_output_folder("physics", options.out_dir, options.replace);
   LoadBundleOptions lo;
   lo.read_validation = true;
   return run_physics(load_bundle_or_config(bundle_or_config, progress, lo), options, progress);
